@@ -1,0 +1,1 @@
+"""hydrotest_bringup: graph runner, recorder/player, the hydrotest CLI and offline studies."""

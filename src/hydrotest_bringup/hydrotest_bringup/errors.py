@@ -1,0 +1,5 @@
+"""Exceptions of hydrotest_bringup. Messages say what was asked and what exists."""
+
+
+class ExecutableNotFoundError(LookupError):
+    """`hydrotest run PKG EXE`: the package or its executable is not installed."""

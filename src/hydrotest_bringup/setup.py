@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = 'hydrotest_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='hydrotest developers',
+    maintainer_email='hydrotest@example.com',
+    description='hydrotest graph runner, recorder/player, CLI and studies.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'hydrotest = hydrotest_bringup.cli:main',
+            'echo = hydrotest_bringup.echo_node:main',
+        ],
+    },
+)

@@ -1,0 +1,352 @@
+"""Rig description: the frozen parameter set of one test facility, loaded from YAML.
+
+A rig file (see ``rigs/nominal_l8.yaml``) gives every number with its unit. The
+loader refuses unknown keys, checks each unit against the expected one and every
+value against its range, and raises :class:`RigFileError` naming file and field.
+
+Frames: R is inertial (origin at the table reference point P in the home pose,
+z up); L is fixed to the table with origin P. ``base_joints_R[i]`` is the base
+joint of actuator i in R, ``table_joints_L[i]`` its table joint in L.
+Per-actuator quantities are arrays of length l so that mixed actuators can be
+described; the shipped files give one value for all.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import yaml
+
+from hydrotest_model.errors import RigFileError
+
+FORMAT_VERSION = 1
+NOMINAL_RIGS = ('nominal_l6', 'nominal_l8')
+
+
+@dataclass(frozen=True, eq=False)
+class Rig:
+    """Parameters of one rig (SI units). Symbols follow the paper, section 2."""
+
+    name: str
+    mass: float                    # m, table + payload [kg]
+    inertia_cg: np.ndarray         # J about the CG, axes of L, (3, 3) [kg m^2]
+    r_CP_L: np.ndarray             # CG relative to P, in L, (3,) [m]
+    gravity: float                 # g along -z of R [m/s^2]
+    reference_point_home_R: np.ndarray  # P at the home pose, in R, (3,) [m]
+    supply_pressure: float         # p0 [Pa]
+    bulk_modulus: float            # B [Pa]
+    oil_density: float             # rho [kg/m^3]
+    piston_area: np.ndarray        # A_K, (l,) [m^2]
+    chamber_length: np.ndarray     # L, (l,) [m]
+    stroke: np.ndarray             # +/- piston stroke from mid, (l,) [m]
+    damping: np.ndarray            # D_K, (l,) [N s/m]
+    bypass_area: np.ndarray        # A_Bp, (l,) [m^2]
+    bypass_transition_pressure: float  # laminar blend of Q_BP near p = 0 [Pa]
+    dry_friction: np.ndarray       # F_R, (l,) [N]
+    friction_velocity: float       # regularization velocity of F_R sign(v) [m/s]
+    discharge_coefficient: np.ndarray  # alpha_D, (l,) [1]
+    spool_diameter: np.ndarray     # d, (l,) [m]
+    lap: np.ndarray                # x_u, (l,) [m]; 0 critical, > 0 overlap
+    spool_stroke: np.ndarray       # +/- spool travel, (l,) [m]
+    valve_gain: np.ndarray         # k_v, (l,) [m/V]
+    valve_bandwidth_hz: np.ndarray  # f_v = w_v / 2 pi, (l,) [Hz]
+    valve_damping_ratio: np.ndarray  # zeta_v, (l,) [1]
+    command_limit: float           # +/- valve input range [V]
+    actuator_names: tuple[str, ...]
+    base_joints_R: np.ndarray      # (l, 3) [m]
+    table_joints_L: np.ndarray     # (l, 3) [m]
+    source: str = ''               # file the rig came from
+
+    @property
+    def n_actuators(self) -> int:
+        """l, the number of actuators."""
+        return len(self.actuator_names)
+
+    @property
+    def x1_home(self) -> np.ndarray:
+        """Home pose x1 = [x, y, z, phi, theta, psi] (m, rad)."""
+        return np.concatenate([self.reference_point_home_R, np.zeros(3)])
+
+    @property
+    def valve_omega(self) -> np.ndarray:
+        """w_v = 2 pi f_v, (l,) [rad/s]."""
+        return 2.0 * math.pi * self.valve_bandwidth_hz
+
+    @property
+    def K_alpha(self) -> np.ndarray:
+        """Diagonal of K_alpha = alpha_D pi d sqrt(2 / rho), eq. (3), (l,) [m^2/s/(m sqrt(Pa))]."""
+        return self.discharge_coefficient * math.pi * self.spool_diameter * math.sqrt(
+            2.0 / self.oil_density)
+
+    @property
+    def C_H(self) -> np.ndarray:
+        """Diagonal of the hydraulic capacity C_H = L A_K / (4 B), eq. (3), (l,) [m^3/Pa]."""
+        return self.chamber_length * self.piston_area / (4.0 * self.bulk_modulus)
+
+    def replace(self, **changes: Any) -> Rig:
+        """A copy with some fields changed (e.g. a controller's mismatched parameters)."""
+        return dataclasses.replace(self, **changes)
+
+
+# Expected unit and range check for every scalar field of the file: section -> key -> spec.
+_Check = Callable[[float], bool]
+
+
+@dataclass(frozen=True)
+class _Field:
+    unit: str
+    check: _Check
+    allowed: str
+    shape: tuple[int, ...] = ()
+
+
+def _positive(v: float) -> bool:
+    return v > 0.0
+
+
+def _non_negative(v: float) -> bool:
+    return v >= 0.0
+
+
+def _fraction(v: float) -> bool:
+    return 0.0 < v <= 1.0
+
+
+def _any(v: float) -> bool:
+    return True
+
+
+_POS, _NONNEG = (_positive, '> 0'), (_non_negative, '>= 0')
+
+_SCHEMA: dict[str, dict[str, _Field]] = {
+    'mechanics': {
+        'mass': _Field('kg', *_POS),
+        'inertia_cg': _Field('kg m^2', _any, 'symmetric positive definite', (3, 3)),
+        'r_CP': _Field('m', _any, 'finite', (3,)),
+        'gravity': _Field('m/s^2', *_NONNEG),
+        'reference_point_home': _Field('m', _any, 'finite', (3,)),
+    },
+    'hydraulics': {
+        'supply_pressure': _Field('Pa', *_POS),
+        'bulk_modulus': _Field('Pa', *_POS),
+        'oil_density': _Field('kg/m^3', *_POS),
+        'piston_area': _Field('m^2', *_POS),
+        'chamber_length': _Field('m', *_POS),
+        'stroke': _Field('m', *_POS),
+        'damping': _Field('N s/m', *_NONNEG),
+        'bypass_area': _Field('m^2', *_NONNEG),
+        'bypass_transition_pressure': _Field('Pa', *_POS),
+        'dry_friction': _Field('N', *_NONNEG),
+        'friction_velocity': _Field('m/s', *_POS),
+    },
+    'valve': {
+        'discharge_coefficient': _Field('1', _fraction, 'in (0, 1]'),
+        'spool_diameter': _Field('m', *_POS),
+        'lap': _Field('m', _any, 'finite, |x_u| < spool_stroke'),
+        'spool_stroke': _Field('m', *_POS),
+        'gain': _Field('m/V', *_POS),
+        'bandwidth_hz': _Field('Hz', *_POS),
+        'damping_ratio': _Field('1', *_POS),
+        'command_limit': _Field('V', *_POS),
+    },
+}
+_TOP_KEYS = {'format_version', 'name', 'description', 'mechanics', 'hydraulics', 'valve',
+             'actuators'}
+_ENTRY_KEYS = {'value', 'unit', 'note'}
+_JOINT_KEYS = {'name', 'base', 'table'}
+
+
+def nominal_rig_path(name: str = 'nominal_l8') -> Path:
+    """Path of a rig file shipped with the package (``nominal_l6`` or ``nominal_l8``)."""
+    if name not in NOMINAL_RIGS:
+        raise RigFileError(f'unknown nominal rig {name!r}; shipped rigs: {", ".join(NOMINAL_RIGS)}')
+    return Path(str(resources.files('hydrotest_model') / 'rigs' / f'{name}.yaml'))
+
+
+def load_rig(path: str | Path) -> Rig:
+    """Load and validate a rig file.
+
+    Raises
+    ------
+    RigFileError
+        Naming the file and field, for malformed YAML, unknown or missing keys,
+        a unit other than the expected one, non-finite or out-of-range values,
+        wrong array shapes and non-positive-definite inertia.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise RigFileError(f'{path}: cannot read rig file: {exc.strerror}') from exc
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise RigFileError(f'{path}: not valid YAML: {exc}') from exc
+    return rig_from_dict(doc, source=str(path))
+
+
+def rig_from_dict(doc: Any, *, source: str = '<dict>') -> Rig:
+    """Validate a parsed rig document (the structure of a rig file) and build the Rig."""
+    where = source
+    if not isinstance(doc, dict):
+        raise RigFileError(f'{where}: top level must be a mapping with keys {sorted(_TOP_KEYS)}')
+    _reject_unknown(doc, _TOP_KEYS, where)
+    if doc.get('format_version') != FORMAT_VERSION:
+        raise RigFileError(f'{where}: format_version must be {FORMAT_VERSION}, '
+                           f'got {doc.get("format_version")!r}')
+    name = doc.get('name')
+    if not isinstance(name, str) or not name:
+        raise RigFileError(f'{where}: name must be a non-empty string')
+    values = {section: _read_section(doc, section, where) for section in _SCHEMA}
+    names, base, table = _read_joints(doc.get('actuators'), where)
+    n = len(names)
+    mech, hyd, valve = values['mechanics'], values['hydraulics'], values['valve']
+    lap, spool_stroke = valve['lap'], valve['spool_stroke']
+    if abs(lap) >= spool_stroke:
+        raise RigFileError(f'{where}: valve.lap = {lap} m must satisfy |x_u| < spool_stroke '
+                           f'({spool_stroke} m)')
+
+    def per_actuator(v: float) -> np.ndarray:
+        return _frozen(np.full(n, float(v)))
+
+    return Rig(
+        name=name,
+        mass=mech['mass'],
+        inertia_cg=_frozen(mech['inertia_cg']),
+        r_CP_L=_frozen(mech['r_CP']),
+        gravity=mech['gravity'],
+        reference_point_home_R=_frozen(mech['reference_point_home']),
+        supply_pressure=hyd['supply_pressure'],
+        bulk_modulus=hyd['bulk_modulus'],
+        oil_density=hyd['oil_density'],
+        piston_area=per_actuator(hyd['piston_area']),
+        chamber_length=per_actuator(hyd['chamber_length']),
+        stroke=per_actuator(hyd['stroke']),
+        damping=per_actuator(hyd['damping']),
+        bypass_area=per_actuator(hyd['bypass_area']),
+        bypass_transition_pressure=hyd['bypass_transition_pressure'],
+        dry_friction=per_actuator(hyd['dry_friction']),
+        friction_velocity=hyd['friction_velocity'],
+        discharge_coefficient=per_actuator(valve['discharge_coefficient']),
+        spool_diameter=per_actuator(valve['spool_diameter']),
+        lap=per_actuator(lap),
+        spool_stroke=per_actuator(spool_stroke),
+        valve_gain=per_actuator(valve['gain']),
+        valve_bandwidth_hz=per_actuator(valve['bandwidth_hz']),
+        valve_damping_ratio=per_actuator(valve['damping_ratio']),
+        command_limit=valve['command_limit'],
+        actuator_names=names,
+        base_joints_R=_frozen(base),
+        table_joints_L=_frozen(table),
+        source=source,
+    )
+
+
+def _frozen(a: Any) -> np.ndarray:
+    out = np.array(a, dtype=float)
+    out.flags.writeable = False
+    return out
+
+
+def _reject_unknown(mapping: dict, allowed: set[str], where: str) -> None:
+    unknown = sorted(set(mapping) - allowed)
+    if unknown:
+        raise RigFileError(f'{where}: unknown key(s) {unknown}; allowed: {sorted(allowed)}')
+
+
+def _read_section(doc: dict, section: str, where: str) -> dict[str, Any]:
+    schema = _SCHEMA[section]
+    body = doc.get(section)
+    if not isinstance(body, dict):
+        raise RigFileError(f'{where}: section {section!r} is missing or not a mapping')
+    _reject_unknown(body, set(schema), f'{where}: {section}')
+    return {key: _read_entry(body, key, field, f'{where}: {section}.{key}')
+            for key, field in schema.items()}
+
+
+def _read_entry(body: dict, key: str, field: _Field, where: str) -> Any:
+    entry = body.get(key)
+    if entry is None:
+        raise RigFileError(f'{where}: missing (expected {{value: ..., unit: {field.unit}}})')
+    if not isinstance(entry, dict) or 'value' not in entry:
+        raise RigFileError(f'{where}: must be a mapping {{value: ..., unit: {field.unit}}}')
+    _reject_unknown(entry, _ENTRY_KEYS, where)
+    unit = str(entry.get('unit', ''))
+    if unit != field.unit:
+        raise RigFileError(f'{where}: unit must be {field.unit!r}, got {unit!r}')
+    try:
+        value = np.array(entry['value'], dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise RigFileError(f'{where}: value must be numeric, got {entry["value"]!r}') from exc
+    if not np.all(np.isfinite(value)):
+        raise RigFileError(f'{where}: value must be finite, got {entry["value"]!r}')
+    if field.shape == (3, 3):
+        return _inertia(value, where)
+    if value.shape != field.shape:
+        raise RigFileError(f'{where}: value must have shape {field.shape or "scalar"}, '
+                           f'got {value.shape or "scalar"}')
+    if field.shape == ():
+        v = float(value)
+        if not field.check(v):
+            raise RigFileError(f'{where}: value {v} {field.unit} out of range (allowed: '
+                               f'{field.allowed})')
+        return v
+    return value
+
+
+def _inertia(value: np.ndarray, where: str) -> np.ndarray:
+    """Inertia tensor from 3 principal moments or a full 3 x 3 matrix; must be SPD."""
+    if value.shape == (3,):
+        value = np.diag(value)
+    if value.shape != (3, 3):
+        raise RigFileError(f'{where}: value must be 3 principal moments or a 3 x 3 matrix, '
+                           f'got shape {value.shape}')
+    if not np.allclose(value, value.T, rtol=1e-12, atol=0.0):
+        raise RigFileError(f'{where}: inertia tensor must be symmetric')
+    if np.any(np.linalg.eigvalsh(value) <= 0.0):
+        raise RigFileError(f'{where}: inertia tensor must be positive definite, eigenvalues '
+                           f'{np.linalg.eigvalsh(value).tolist()}')
+    return value
+
+
+def _read_joints(body: Any, where: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    where = f'{where}: actuators'
+    if not isinstance(body, dict):
+        raise RigFileError(f'{where}: missing or not a mapping {{unit: m, joints: [...]}}')
+    _reject_unknown(body, {'unit', 'joints'}, where)
+    if body.get('unit') != 'm':
+        raise RigFileError(f"{where}.unit must be 'm', got {body.get('unit')!r}")
+    joints = body.get('joints')
+    if not isinstance(joints, list) or not 6 <= len(joints) <= 12:
+        got = len(joints) if isinstance(joints, list) else type(joints).__name__
+        raise RigFileError(f'{where}.joints must list 6 to 12 actuators, got {got}')
+    names, base, table = [], [], []
+    for i, joint in enumerate(joints):
+        here = f'{where}.joints[{i}]'
+        if not isinstance(joint, dict):
+            raise RigFileError(f'{here}: must be a mapping {{name, base, table}}')
+        _reject_unknown(joint, _JOINT_KEYS, here)
+        name = joint.get('name')
+        if not isinstance(name, str) or not name:
+            raise RigFileError(f'{here}.name must be a non-empty string')
+        if name in names:
+            raise RigFileError(f'{here}.name {name!r} is used twice')
+        points = []
+        for key in ('base', 'table'):
+            try:
+                point = np.array(joint.get(key), dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise RigFileError(f'{here}.{key} must be 3 numbers [m]') from exc
+            if point.shape != (3,) or not np.all(np.isfinite(point)):
+                raise RigFileError(f'{here}.{key} must be 3 finite numbers [m], '
+                                   f'got {joint.get(key)!r}')
+            points.append(point)
+        names.append(name)
+        base.append(points[0])
+        table.append(points[1])
+    return tuple(names), np.array(base), np.array(table)

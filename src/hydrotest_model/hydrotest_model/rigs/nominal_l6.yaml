@@ -1,0 +1,52 @@
+# hydrotest rig file: the nominal 6-actuator rig (DESIGN.md section 5).
+# Every number carries its unit; the loader checks each unit against the one it
+# expects, refuses unknown keys and validates ranges (hydrotest_model.rig).
+# Frames (REP-103, z up): R inertial, origin at the table reference point P in
+# the home pose; L body-fixed to the table, origin P. Base joints are given in R,
+# table joints in L.
+format_version: 1
+name: nominal_l6
+description: >-
+  Hexapod-like orthogonal layout: 3 vertical actuators on a 1.7 m radius,
+  2 longitudinal (x) and 1 lateral (y) actuator. Same table, payload,
+  hydraulics and valves as nominal_l8, so the two layouts compare directly.
+
+mechanics:
+  mass: {value: 1.0e4, unit: kg, note: "table + payload, a mid-size spacecraft test"}
+  inertia_cg: {value: [1.2e4, 1.2e4, 1.8e4], unit: kg m^2, note: "principal moments about the CG, axes of L"}
+  r_CP: {value: [0.0, 0.0, 0.5], unit: m, note: "payload CG 0.5 m above P (in L): rotation-translation coupling"}
+  gravity: {value: 9.81, unit: m/s^2, note: "standard gravity, acting along -z of R"}
+  reference_point_home: {value: [0.0, 0.0, 0.0], unit: m, note: "P in R at the home pose (R is placed at P)"}
+
+hydraulics:
+  supply_pressure: {value: 21.0e6, unit: Pa, note: "p0, 210 bar, common industrial supply; return at 0"}
+  bulk_modulus: {value: 1.4e9, unit: Pa, note: "B, mineral oil with a little entrained air"}
+  oil_density: {value: 870.0, unit: kg/m^3, note: "rho, ISO VG 46 mineral oil"}
+  piston_area: {value: 0.0113, unit: m^2, note: "A_K, 120 mm bore (symmetric double-rod cylinder)"}
+  chamber_length: {value: 0.5, unit: m, note: "L, both chambers; oil volume A_K L, piston at mid-stroke"}
+  stroke: {value: 0.125, unit: m, note: "+/- piston stroke from mid-position"}
+  damping: {value: 2.0e3, unit: N s/m, note: "D_K, viscous seal and joint damping per actuator"}
+  bypass_area: {value: 1.0e-7, unit: m^2, note: "A_Bp, cross-port leakage orifice (small)"}
+  bypass_transition_pressure: {value: 1.0e5, unit: Pa, note: "laminar blend of the turbulent bypass flow near p = 0 (keeps dp Lipschitz)"}
+  dry_friction: {value: 0.0, unit: N, note: "F_R, Coulomb friction per actuator (hydrostatic bearings: ~0)"}
+  friction_velocity: {value: 1.0e-3, unit: m/s, note: "regularization velocity of the Coulomb friction"}
+
+valve:
+  discharge_coefficient: {value: 0.61, unit: "1", note: "alpha_D, sharp-edged orifice"}
+  spool_diameter: {value: 0.016, unit: m, note: "d, full-circumference metering edge of a large 3-stage valve"}
+  lap: {value: 0.0, unit: m, note: "x_u, 0 = critically lapped"}
+  spool_stroke: {value: 2.0e-3, unit: m, note: "+/- spool travel"}
+  gain: {value: 2.0e-4, unit: m/V, note: "k_v, +/-10 V gives +/-2 mm"}
+  bandwidth_hz: {value: 1000.0, unit: Hz, note: "f_v = w_v / 2 pi of the 2nd-order spool model (4a)"}
+  damping_ratio: {value: 0.7, unit: "1", note: "zeta_v of (4a), as in the paper"}
+  command_limit: {value: 10.0, unit: V, note: "+/- valve driver input range"}
+
+actuators:
+  unit: m
+  joints:
+    - {name: z_f, base: [1.7, 0.0, -2.0], table: [1.7, 0.0, 0.0]}
+    - {name: z_l, base: [-0.85, 1.4722, -2.0], table: [-0.85, 1.4722, 0.0]}
+    - {name: z_r, base: [-0.85, -1.4722, -2.0], table: [-0.85, -1.4722, 0.0]}
+    - {name: x_l, base: [-3.5, 1.0, 0.0], table: [-1.5, 1.0, 0.0]}
+    - {name: x_r, base: [-3.5, -1.0, 0.0], table: [-1.5, -1.0, 0.0]}
+    - {name: y_c, base: [0.0, -3.5, 0.0], table: [0.0, -1.5, 0.0]}

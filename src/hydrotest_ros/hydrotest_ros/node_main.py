@@ -1,0 +1,35 @@
+"""The Jazzy node main() pattern, once for every hydrotest node (ros2/demos style)."""
+from __future__ import annotations
+
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+SPIN_TIMEOUT_S = 0.1
+"""Finite spin timeout: in this rclpy build spin_once() without one can burn a core."""
+
+
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Init rclpy, build the node, spin until SIGINT or shutdown, clean up; return exit code.
+
+    SIGINT (Ctrl-C) and an external shutdown end the node normally (exit 0), so that
+    Fast DDS releases its shared-memory segments.
+    """
+    rclpy.init(args=args)
+    node = None
+    executor = SingleThreadedExecutor()
+    try:
+        node = make_node()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,1 @@
+"""Workspace-level pytest configuration (see tests/graph/conftest.py for ROS graph fixtures)."""
