@@ -31,7 +31,7 @@ def test_table_state_and_valve_command_round_trip(processes, tmp_path, n_act):
     commands = [r['msg'] for r in records if r['topic'] == 'valve_command']
     assert [s['step'] for s in states] == list(range(COUNT))
     assert [c['step'] for c in commands] == list(range(COUNT))
-    for k, (state, command) in enumerate(zip(states, commands)):
+    for k, (state, command) in enumerate(zip(states, commands, strict=True)):
         want = expected_state(k, n_act)
         stamp = state['header']['stamp']
         assert stamp['sec'] * 10**9 + stamp['nanosec'] == want.stamp_ns

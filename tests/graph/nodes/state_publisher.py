@@ -22,7 +22,8 @@ def expected_state(k: int, n_act: int) -> TableStateArrays:
     return TableStateArrays(
         step=k, stamp_ns=k * 100_000,
         position=1e-3 * k + base, velocity=-0.5 * base + k, acceleration=np.pi * (base + k),
-        pressure=1e6 * np.arange(n_act) + 0.125 * k, spool=np.linspace(-2e-3, 2e-3, n_act) / (k + 1))
+        pressure=1e6 * np.arange(n_act) + 0.125 * k,
+        spool=np.linspace(-2e-3, 2e-3, n_act) / (k + 1))
 
 
 def main() -> None:
@@ -39,8 +40,8 @@ def main() -> None:
         for k in range(count):
             state = table_state_msg(expected_state(k, n_act))
             state_pub.publish(state)
-            command_pub.publish(valve_command_msg(k, state.header.stamp,
-                                                  np.linspace(-10, 10, n_act) * (-1) ** k, k % 2 == 1))
+            command = np.linspace(-10, 10, n_act) * (-1) ** k
+            command_pub.publish(valve_command_msg(k, state.header.stamp, command, k % 2 == 1))
         print('published', count, flush=True)
         while rclpy.ok():
             rclpy.spin_once(node, timeout_sec=0.1)

@@ -1,0 +1,154 @@
+"""BagWriter: raw CDR messages into a rosbag2 directory of MCAP files, split for crash safety."""
+from __future__ import annotations
+
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import BinaryIO
+
+from mcap.writer import CompressionType, Writer
+
+from hydrotest_bringup.bag.metadata import FileInfo, TopicInfo, metadata_document, write_metadata
+from hydrotest_bringup.bag.schemas import message_definition, type_description_hash
+from hydrotest_bringup.errors import BagError, BagExistsError
+
+LIBRARY = 'hydrotest'
+DEFAULT_SPLIT_INTERVAL_S = 1.0
+"""Wall-clock interval at which the current file is finalized: a SIGKILL loses at most this."""
+
+
+class BagWriter:
+    """Write serialized messages to a rosbag2 bag directory (metadata.yaml + .mcap files).
+
+    Use as a context manager. Files are named ``<bag>_<i>.mcap`` and finalized (footer,
+    summary, CRCs) every `split_interval_s` of wall time; metadata.yaml is rewritten
+    atomically at each split, so that a crash leaves a readable bag of all finalized
+    files (and `recover_bag` salvages the chunks of the unfinished one).
+
+    Parameters
+    ----------
+    path : bag directory; must not exist unless `overwrite`.
+    split_interval_s : wall time between file splits [s].
+    chunk_size : uncompressed MCAP chunk size [bytes]; chunks are zstd-compressed.
+    overwrite : replace an existing bag directory.
+    provenance : MCAP metadata records written into every file, name -> {key: value}.
+    custom_data : string pairs for metadata.yaml's custom_data.
+    """
+
+    def __init__(self, path: str | Path, *, split_interval_s: float = DEFAULT_SPLIT_INTERVAL_S,
+                 chunk_size: int = 1 << 20, overwrite: bool = False,
+                 provenance: dict[str, dict[str, str]] | None = None,
+                 custom_data: dict[str, str] | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.path = Path(path)
+        if split_interval_s <= 0:
+            raise BagError(f'split_interval_s must be > 0, got {split_interval_s}')
+        if self.path.exists():
+            if not overwrite:
+                raise BagExistsError(f'bag {self.path} exists (pass overwrite=True to replace it)')
+            shutil.rmtree(self.path)
+        self.path.mkdir(parents=True)
+        self._split_interval_s = split_interval_s
+        self._chunk_size = chunk_size
+        self._provenance = dict(provenance or {})
+        self._custom_data = dict(custom_data or {})
+        self._clock = clock
+        self._topics: dict[str, TopicInfo] = {}
+        self._finalized: list[FileInfo] = []
+        self._current = FileInfo('')
+        self._stream: BinaryIO | None = None
+        self._mcap: Writer | None = None
+        self._channels: dict[str, int] = {}
+        self._sequence: dict[str, int] = {}
+        self._opened_at = 0.0
+        self._open_file()
+
+    def __enter__(self) -> BagWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def message_counts(self) -> dict[str, int]:
+        """Messages written so far, per topic."""
+        files = [*self._finalized, self._current]
+        return {name: sum(f.counts.get(name, 0) for f in files) for name in self._topics}
+
+    def add_topic(self, name: str, type_name: str, *, reliability: str = 'reliable',
+                  durability: str = 'volatile', depth: int = 1000) -> None:
+        """Declare a topic (its schema comes from the installed .msg files)."""
+        if name in self._topics:
+            if self._topics[name].type != type_name:
+                raise BagError(f'topic {name} already recorded as {self._topics[name].type}, '
+                               f'not {type_name}')
+            return
+        self._topics[name] = TopicInfo(name, type_name, type_description_hash(type_name),
+                                       reliability, durability, depth)
+        self._sequence[name] = 0
+        self._register(self._topics[name])
+
+    def write(self, topic: str, log_time_ns: int, data: bytes,
+              publish_time_ns: int | None = None) -> None:
+        """Write one serialized (CDR) message; log time in ns (simulated time in lockstep)."""
+        if self._mcap is None:
+            raise BagError(f'bag {self.path} is closed')
+        channel = self._channels.get(topic)
+        if channel is None:
+            raise BagError(f'topic {topic} was not added to bag {self.path}')
+        self._sequence[topic] += 1
+        self._mcap.add_message(channel, log_time=log_time_ns, data=data,
+                               publish_time=log_time_ns if publish_time_ns is None
+                               else publish_time_ns, sequence=self._sequence[topic])
+        # Messages collect in the chunk builder in memory; the file buffer holds data only
+        # right after a chunk was written. Flushing it then hands every finished chunk to
+        # the OS, where it survives a SIGKILL of this process (cheap: usually empty).
+        self._stream.flush()
+        self._current.add(topic, log_time_ns)
+        self.split_if_due()
+
+    def split_if_due(self) -> None:
+        """Finalize the current file and start the next if the split interval has passed."""
+        if self._clock() - self._opened_at >= self._split_interval_s:
+            self._close_file()
+            self._open_file()
+
+    def close(self) -> None:
+        """Finalize the last file and metadata.yaml. Idempotent."""
+        if self._mcap is not None:
+            self._close_file()
+
+    def _open_file(self) -> None:
+        self._current = FileInfo(f'{self.path.name}_{len(self._finalized)}.mcap')
+        self._stream = (self.path / self._current.path).open('wb')
+        self._mcap = Writer(self._stream, chunk_size=self._chunk_size,
+                            compression=CompressionType.ZSTD)
+        self._mcap.start(profile='ros2', library=LIBRARY)
+        for name, record in self._provenance.items():
+            self._mcap.add_metadata(name, record)
+        self._channels = {}
+        for topic in self._topics.values():
+            self._register(topic)
+        self._opened_at = self._clock()
+        self._write_metadata()
+
+    def _register(self, topic: TopicInfo) -> None:
+        assert self._mcap is not None
+        schema = self._mcap.register_schema(topic.type, 'ros2msg',
+                                            message_definition(topic.type).encode())
+        self._channels[topic.name] = self._mcap.register_channel(
+            topic.name, 'cdr', schema, metadata={'offered_qos_profiles': topic.qos_yaml()})
+
+    def _close_file(self) -> None:
+        assert self._mcap is not None and self._stream is not None
+        self._mcap.finish()
+        self._stream.close()
+        self._mcap = self._stream = None
+        self._finalized.append(self._current)
+        self._write_metadata()
+
+    def _write_metadata(self) -> None:
+        """metadata.yaml lists the finalized files only: every file it names is readable."""
+        write_metadata(self.path, metadata_document(list(self._topics.values()),
+                                                    self._finalized, self._custom_data))
