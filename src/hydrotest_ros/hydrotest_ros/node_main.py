@@ -1,7 +1,7 @@
 """The Jazzy node main() pattern, once for every hydrotest node (ros2/demos style)."""
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
