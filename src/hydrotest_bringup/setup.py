@@ -20,6 +20,7 @@ setup(
         'console_scripts': [
             'hydrotest = hydrotest_bringup.cli:main',
             'echo = hydrotest_bringup.echo_node:main',
+            'recorder = hydrotest_bringup.recorder_node:main',
         ],
     },
 )

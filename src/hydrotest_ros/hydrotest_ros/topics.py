@@ -1,7 +1,10 @@
 """Topic names and QoS of the hydrotest graph: the contract a real valve driver honours.
 
-Control topics are reliable with a deep history, so that in lockstep nothing
-is dropped (the loop slows down instead; DESIGN.md section 4).
+Control topics are reliable with KEEP_ALL history: a sample stays in the
+publisher's history until every reliable reader has acknowledged it, and a
+publisher that outruns a slow reader (a recorder under load) blocks instead of
+dropping (the loop slows down, it never loses a message; DESIGN.md section 4).
+KEEP_LAST with any depth drops silently once a reader lags by more than the depth.
 """
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -17,13 +20,27 @@ CLOCK = '/clock'
 DIAGNOSTICS = '/diagnostics'
 
 CONTROL_QUEUE_DEPTH = 1000
-"""History depth of the control topics: 0.1 s at 10 kHz, far above what a lockstep graph
-keeps in flight (one message per topic per step)."""
+"""Depth hint of the control topics (ignored by KEEP_ALL; recorded in bag metadata)."""
 
 CONTROL_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
+    history=HistoryPolicy.KEEP_ALL,
     depth=CONTROL_QUEUE_DEPTH,
     durability=DurabilityPolicy.VOLATILE,
 )
 """QoS of table_state, actuator_state, valve_command, setpoint and setpoint_chunk."""
+
+TOPIC_TYPES = {
+    TABLE_STATE: 'hydrotest_msgs/msg/TableState',
+    ACTUATOR_STATE: 'hydrotest_msgs/msg/ActuatorState',
+    VALVE_COMMAND: 'hydrotest_msgs/msg/ValveCommand',
+    SETPOINT: 'hydrotest_msgs/msg/Setpoint',
+    SETPOINT_CHUNK: 'hydrotest_msgs/msg/SetpointChunk',
+    CLOCK: 'rosgraph_msgs/msg/Clock',
+    DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
+}
+"""Every topic of the graph and its type. Each of these types starts with a stamp (a
+std_msgs/Header or a builtin_interfaces/Time), which is what the recorder logs by."""
+
+CONTROL_TOPICS = (TABLE_STATE, ACTUATOR_STATE, VALVE_COMMAND, SETPOINT, SETPOINT_CHUNK)
+"""The topics whose payloads are deterministic in lockstep (DESIGN.md section 4)."""

@@ -1,7 +1,8 @@
 """Test node: publish N TableState and N ValveCommand messages with known values.
 
 Waits until the subscriber has matched both topics (nothing is published
-before discovery completes), publishes, then waits for SIGINT.
+before discovery completes), publishes, announces RunState.COMPLETE on
+/diagnostics like the plant does, then waits for SIGINT.
 Usage: state_publisher.py COUNT N_ACTUATORS [MATCH], MATCH the comma-separated topics
 that must have a subscriber first (default: table_state,valve_command).
 """
@@ -9,11 +10,13 @@ import sys
 
 import numpy as np
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import ExternalShutdownException
 
 from hydrotest_msgs.msg import TableState, ValveCommand
 from hydrotest_ros.conversions import TableStateArrays, table_state_msg, valve_command_msg
-from hydrotest_ros.topics import CONTROL_QOS, TABLE_STATE, VALVE_COMMAND
+from hydrotest_ros.run_status import RunState, run_status
+from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TABLE_STATE, VALVE_COMMAND
 
 
 def expected_state(k: int, n_act: int) -> TableStateArrays:
@@ -33,6 +36,7 @@ def main() -> None:
     node = rclpy.create_node('test_state_publisher')
     state_pub = node.create_publisher(TableState, TABLE_STATE, CONTROL_QOS)
     command_pub = node.create_publisher(ValveCommand, VALVE_COMMAND, CONTROL_QOS)
+    diagnostics_pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
     try:
         publishers = {'table_state': state_pub, 'valve_command': command_pub}
         while any(publishers[topic].get_subscription_count() == 0 for topic in match):
@@ -42,6 +46,8 @@ def main() -> None:
             state_pub.publish(state)
             command = np.linspace(-10, 10, n_act) * (-1) ** k
             command_pub.publish(valve_command_msg(k, state.header.stamp, command, k % 2 == 1))
+        diagnostics_pub.publish(DiagnosticArray(
+            status=[run_status(RunState.COMPLETE, count - 1, 'test_state_publisher')]))
         print('published', count, flush=True)
         while rclpy.ok():
             rclpy.spin_once(node, timeout_sec=0.1)

@@ -23,11 +23,12 @@ class TopicInfo:
     reliability: str = 'reliable'
     durability: str = 'volatile'
     depth: int = 1000
+    history: str = 'keep_all'
 
     def qos_profiles(self) -> list[dict]:
         """offered_qos_profiles in the v9 form (a list of mappings)."""
         return [{
-            'history': 'keep_last', 'depth': self.depth,
+            'history': self.history, 'depth': self.depth,
             'reliability': self.reliability, 'durability': self.durability,
             'deadline': dict(_INFINITE), 'lifespan': dict(_INFINITE),
             'liveliness': 'automatic', 'liveliness_lease_duration': dict(_INFINITE),

@@ -106,7 +106,8 @@ def _topic_info(channel: Channel, schema: Schema | None, old_hashes: dict[str, s
         digest = old_hashes.get(channel.topic, '')
     qos = (yaml.safe_load(channel.metadata.get('offered_qos_profiles', '')) or [{}])[0]
     return TopicInfo(channel.topic, type_name, digest, qos.get('reliability', 'reliable'),
-                     qos.get('durability', 'volatile'), int(qos.get('depth', 1000)))
+                     qos.get('durability', 'volatile'), int(qos.get('depth', 1000)),
+                     qos.get('history', 'keep_all'))
 
 
 def _index(path: Path) -> int:

@@ -1,0 +1,151 @@
+"""`hydrotest_bringup recorder`: record the graph's topics, raw, to a rosbag2 MCAP bag.
+
+Subscriptions take the serialized CDR bytes (raw=True) and the writer stores them
+unchanged. Log time is the message's own stamp (every hydrotest topic starts with
+one), i.e. simulated time in lockstep, so that two identical runs log identically.
+When the plant announces RunState.COMPLETE the recorder drains (finalizes once no
+message has arrived for `drain_quiet_s`) and reports 'finalized' on /diagnostics.
+"""
+from __future__ import annotations
+
+import struct
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from hydrotest_bringup.bag.writer import DEFAULT_SPLIT_INTERVAL_S, BagWriter
+from hydrotest_bringup.echo_node import message_class
+from hydrotest_bringup.errors import BagError
+from hydrotest_bringup.provenance import provenance_records
+from hydrotest_ros.node_main import run_node
+from hydrotest_ros.parameters import Param, declare
+from hydrotest_ros.run_status import RunState, find_run_state
+from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TOPIC_TYPES
+
+RECORDER_STATUS = 'hydrotest: recorder'
+PARAMS = (
+    Param('bag_path', '', 'bag directory to create (rosbag2: metadata.yaml + .mcap files)'),
+    Param('overwrite', False, 'replace an existing bag directory'),
+    Param('split_interval_s', DEFAULT_SPLIT_INTERVAL_S,
+          'wall time between finalized files [s]: the most a crash can lose', 0.05, 3600.0),
+    Param('topics', list(TOPIC_TYPES), 'topics to record (types from the hydrotest graph)'),
+    Param('drain_quiet_s', 0.5, 'after run completion, finalize once no message arrived for '
+          'this long [s]', 0.05, 60.0),
+    Param('provenance_roles', [''], 'roles of the provenance files (rig, controller, signal)'),
+    Param('provenance_files', [''], 'configuration files stored in the bag, one per role'),
+)
+
+
+def stamp_ns(data: bytes) -> int:
+    """The leading stamp of a serialized hydrotest message (Header.stamp or Clock.clock) [ns].
+
+    CDR: 4-byte encapsulation (byte 1: 1 = little endian), then int32 sec, uint32 nanosec.
+    """
+    sec, nanosec = struct.unpack_from('<iI' if data[1] else '>iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+class RecorderNode(Node):
+    """Raw subscriptions to every configured topic, written to a BagWriter."""
+
+    def __init__(self) -> None:
+        super().__init__('hydrotest_recorder')
+        cfg = declare(self, PARAMS)
+        if not cfg['bag_path']:
+            raise BagError('parameter bag_path is required')
+        unknown = sorted(set(cfg['topics']) - set(TOPIC_TYPES))
+        if unknown:
+            raise BagError(f'parameter topics: unknown topic(s) {unknown}; '
+                           f'known: {sorted(TOPIC_TYPES)}')
+        roles = [r for r in cfg['provenance_roles'] if r]
+        files = [f for f in cfg['provenance_files'] if f]
+        if len(roles) != len(files):
+            raise BagError('parameters provenance_roles and provenance_files differ in length')
+        self._writer = BagWriter(
+            cfg['bag_path'], overwrite=cfg['overwrite'], split_interval_s=cfg['split_interval_s'],
+            provenance=provenance_records(dict(zip(roles, files, strict=True)), {}))
+        self._drain_quiet_ns = int(cfg['drain_quiet_s'] * 1e9)
+        self._complete = False
+        self._finalized = False
+        self._last_arrival_ns = 0
+        self._error = ''
+        for topic in cfg['topics']:
+            self._writer.add_topic(topic, TOPIC_TYPES[topic])
+            self.create_subscription(message_class(TOPIC_TYPES[topic]), topic,
+                                     lambda data, topic=topic: self._record(topic, data),
+                                     CONTROL_QOS, raw=True)
+        self._diagnostics_in = self.create_subscription(
+            DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, CONTROL_QOS)
+        self._status_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)  # runs on when simulated time stops
+        self.create_timer(0.05, self._tick, clock=steady)
+        self.create_timer(1.0, self._publish_status, clock=steady)
+        self.get_logger().info(f'recording {len(cfg["topics"])} topics to {cfg["bag_path"]}')
+
+    def _record(self, topic: str, data: bytes) -> None:
+        self._last_arrival_ns = time.monotonic_ns()
+        if self._finalized or self._error:
+            return
+        try:
+            self._writer.write(topic, stamp_ns(data), data)
+        except (OSError, BagError) as exc:  # disk full, unwritable: report, keep the graph up
+            self._error = f'{type(exc).__name__}: {exc}'
+            self.get_logger().error(f'recording stopped: {self._error}')
+            self._publish_status()
+
+    def _on_diagnostics(self, array: DiagnosticArray) -> None:
+        found = find_run_state(array)
+        if found is not None and found[0] is RunState.COMPLETE and not self._complete:
+            self._complete = True
+            self._last_arrival_ns = time.monotonic_ns()
+            self.get_logger().info(f'run complete at step {found[1]}: draining')
+
+    def _tick(self) -> None:
+        if self._error or self._finalized:
+            return
+        try:
+            self._writer.split_if_due()
+            quiet = time.monotonic_ns() - self._last_arrival_ns
+            if self._complete and quiet >= self._drain_quiet_ns:
+                self._finalize()
+        except (OSError, BagError) as exc:
+            self._error = f'{type(exc).__name__}: {exc}'
+            self.get_logger().error(f'recording stopped: {self._error}')
+
+    def _finalize(self) -> None:
+        self._writer.close()
+        self._finalized = True
+        counts = self._writer.message_counts
+        self.get_logger().info(f'bag finalized: {sum(counts.values())} messages {counts}')
+        self._publish_status()
+
+    def _publish_status(self) -> None:
+        counts = self._writer.message_counts
+        level = DiagnosticStatus.ERROR if self._error else DiagnosticStatus.OK
+        state = 'error' if self._error else 'finalized' if self._finalized else 'recording'
+        status = DiagnosticStatus(level=level, name=RECORDER_STATUS, hardware_id='hydrotest',
+                                  message=self._error or state)
+        status.values = [KeyValue(key='state', value=state),
+                         KeyValue(key='bag_path', value=str(self._writer.path))] + [
+            KeyValue(key=f'count:{topic}', value=str(n)) for topic, n in counts.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._status_pub.publish(array)
+
+    def destroy_node(self) -> None:
+        """SIGINT or shutdown: finalize whatever was recorded."""
+        if not self._finalized and not self._error:
+            self._writer.close()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script `recorder`."""
+    return run_node(RecorderNode, args=args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

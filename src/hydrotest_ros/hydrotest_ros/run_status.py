@@ -1,0 +1,39 @@
+"""The run status the plant (or a driver) announces on /diagnostics, and how to read it.
+
+Status name RUN_STATUS; values 'state' (RunState) and 'last_step'. The recorder
+and `hydrotest up` wait for RunState.COMPLETE before draining and stopping the graph.
+"""
+from __future__ import annotations
+
+import enum
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+RUN_STATUS = 'hydrotest: run'
+
+
+class RunState(enum.Enum):
+    """Phases of one test run as the plant sees them."""
+
+    WAITING = 'waiting'      # start-up barrier: subscribers and setpoints not all there yet
+    RUNNING = 'running'
+    COMPLETE = 'complete'    # the last step was integrated; nothing more will be published
+
+
+def run_status(state: RunState, last_step: int, hardware_id: str,
+               **values: object) -> DiagnosticStatus:
+    """A DiagnosticStatus announcing the run state (extra values are added as strings)."""
+    status = DiagnosticStatus(level=DiagnosticStatus.OK, name=RUN_STATUS,
+                              message=state.value, hardware_id=hardware_id)
+    pairs = {'state': state.value, 'last_step': last_step, **values}
+    status.values = [KeyValue(key=k, value=str(v)) for k, v in pairs.items()]
+    return status
+
+
+def find_run_state(array: DiagnosticArray) -> tuple[RunState, int] | None:
+    """(state, last_step) if `array` carries the run status, else None."""
+    for status in array.status:
+        if status.name == RUN_STATUS:
+            values = {kv.key: kv.value for kv in status.values}
+            return RunState(values['state']), int(values['last_step'])
+    return None

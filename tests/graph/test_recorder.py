@@ -1,0 +1,53 @@
+"""The recorder node writes what it received, raw, to a bag that rosbags decodes (issue 5)."""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+sys.path.insert(0, str(Path(__file__).parent / 'nodes'))
+from state_publisher import expected_state  # noqa: E402
+
+pytestmark = pytest.mark.graph
+
+COUNT = 2000
+
+
+def _wait_for(predicate, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def test_recorder_drains_and_finalizes_a_lossless_bag(processes, tmp_path):
+    bag = tmp_path / 'bag'
+    recorder = processes.start('hydrotest', 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
+                               '-p', f'bag_path:={bag}',
+                               '-p', 'topics:=[/hydrotest/table_state, /hydrotest/valve_command]')
+    processes.start_node_script('state_publisher', str(COUNT), '8')
+    metadata = bag / 'metadata.yaml'
+    assert _wait_for(lambda: metadata.exists() and 'bag_0.mcap' in metadata.read_text(), 60), \
+        'recorder did not finalize after the run completed'
+    processes.stop_all()
+    assert recorder.returncode == 0, recorder.stderr
+
+    with AnyReader([bag]) as reader:
+        by_topic: dict[str, list] = {}
+        for conn, timestamp, raw in reader.messages():
+            by_topic.setdefault(conn.topic, []).append(
+                (timestamp, reader.deserialize(raw, conn.msgtype)))
+    states = by_topic['/hydrotest/table_state']
+    assert [m.step for _, m in states] == list(range(COUNT))
+    assert [m.step for _, m in by_topic['/hydrotest/valve_command']] == list(range(COUNT))
+    for timestamp, m in states[::97]:
+        want = expected_state(m.step, 8)
+        assert timestamp == want.stamp_ns  # logged by the message's own stamp
+        for field in ('position', 'velocity', 'acceleration', 'pressure', 'spool'):
+            np.testing.assert_array_equal(getattr(m, field), getattr(want, field))
