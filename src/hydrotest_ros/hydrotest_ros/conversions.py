@@ -1,12 +1,14 @@
 """Conversion between hydrotest messages and numpy arrays (no physics here)."""
 from __future__ import annotations
 
+import array
+import struct
 from typing import NamedTuple
 
 import numpy as np
 from builtin_interfaces.msg import Time
 
-from hydrotest_msgs.msg import TableState, ValveCommand
+from hydrotest_msgs.msg import ActuatorState, TableState, ValveCommand
 
 
 class TableStateArrays(NamedTuple):
@@ -31,18 +33,42 @@ def ns_from_time(stamp: Time) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def table_state_msg(arrays: TableStateArrays, frame_id: str = 'R') -> TableState:
-    """TableState message from arrays."""
-    msg = TableState()
+def fill_table_state(msg: TableState, arrays: TableStateArrays) -> TableState:
+    """Write `arrays` into an existing TableState (messages are reused on the hot path)."""
     msg.header.stamp = time_from_ns(arrays.stamp_ns)
-    msg.header.frame_id = frame_id
     msg.step = arrays.step
-    msg.position = np.asarray(arrays.position, dtype=float)
-    msg.velocity = np.asarray(arrays.velocity, dtype=float)
-    msg.acceleration = np.asarray(arrays.acceleration, dtype=float)
-    msg.pressure = np.asarray(arrays.pressure, dtype=float).tolist()
-    msg.spool = np.asarray(arrays.spool, dtype=float).tolist()
+    msg.position = np.asarray(arrays.position, dtype=np.float64)
+    msg.velocity = np.asarray(arrays.velocity, dtype=np.float64)
+    msg.acceleration = np.asarray(arrays.acceleration, dtype=np.float64)
+    msg.pressure = _sequence(arrays.pressure)
+    msg.spool = _sequence(arrays.spool)
     return msg
+
+
+def table_state_msg(arrays: TableStateArrays, frame_id: str = 'R') -> TableState:
+    """A new TableState message from arrays."""
+    msg = TableState()
+    msg.header.frame_id = frame_id
+    return fill_table_state(msg, arrays)
+
+
+def fill_actuator_state(msg: ActuatorState, step: int, stamp_ns: int, length: np.ndarray,
+                        velocity: np.ndarray, p_A: np.ndarray, p_B: np.ndarray,
+                        spool: np.ndarray) -> ActuatorState:
+    """Write the per-actuator sensor signals (l,) each into an existing ActuatorState."""
+    msg.header.stamp = time_from_ns(stamp_ns)
+    msg.step = step
+    msg.length = _sequence(length)
+    msg.velocity = _sequence(velocity)
+    msg.pressure_a = _sequence(p_A)
+    msg.pressure_b = _sequence(p_B)
+    msg.spool = _sequence(spool)
+    return msg
+
+
+def _sequence(values: np.ndarray) -> array.array:
+    """float64[] field value without a Python list in between."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
 
 
 def table_state_arrays(msg: TableState) -> TableStateArrays:
@@ -64,7 +90,7 @@ def valve_command_msg(step: int, stamp: Time, command: np.ndarray,
     msg = ValveCommand()
     msg.header.stamp = stamp
     msg.step = step
-    msg.command = np.asarray(command, dtype=float).tolist()
+    msg.command = _sequence(command)
     msg.saturated = bool(saturated)
     return msg
 
@@ -84,3 +110,20 @@ def message_to_dict(msg: object) -> dict:
         else:
             out[field] = value
     return out
+
+
+def header_stamp_and_step(data: bytes) -> tuple[int, int]:
+    """(stamp [ns], step) of a serialized message that starts `std_msgs/Header header; uint64 step`.
+
+    Reads the CDR bytes directly (TableState, ActuatorState, ValveCommand, Setpoint), so
+    a node that only needs the step number does not deserialize the whole message.
+    Layout: 4-byte encapsulation (byte 1: 1 = little endian), int32 sec, uint32 nanosec,
+    uint32 length + frame_id bytes (with NUL), padding to 8 (counted after the
+    encapsulation), uint64 step.
+    """
+    order = '<' if data[1] else '>'
+    sec, nanosec, n = struct.unpack_from(order + 'iII', data, 4)
+    offset = 12 + n                # end of frame_id, counted after the encapsulation
+    offset += -offset % 8          # align the uint64
+    (step,) = struct.unpack_from(order + 'Q', data, 4 + offset)
+    return sec * 1_000_000_000 + nanosec, step

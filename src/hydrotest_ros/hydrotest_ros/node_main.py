@@ -1,6 +1,7 @@
 """The Jazzy node main() pattern, once for every hydrotest node (ros2/demos style)."""
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 
 import rclpy
@@ -11,17 +12,27 @@ SPIN_TIMEOUT_S = 0.1
 """Finite spin timeout: in this rclpy build spin_once() without one can burn a core."""
 
 
+CONFIG_ERRORS = (ValueError, LookupError, OSError)
+"""What a node's constructor raises for bad parameters or files (every hydrotest errors
+module subclasses one of these): reported in one line, exit code 2, no traceback."""
+
+
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     """Init rclpy, build the node, spin until SIGINT or shutdown, clean up; return exit code.
 
     SIGINT (Ctrl-C) and an external shutdown end the node normally (exit 0), so that
-    Fast DDS releases its shared-memory segments.
+    Fast DDS releases its shared-memory segments. A configuration error found while
+    building the node ends it with exit code 2 and a one-line message on stderr.
     """
     rclpy.init(args=args)
     node = None
     executor = SingleThreadedExecutor()
     try:
-        node = make_node()
+        try:
+            node = make_node()
+        except CONFIG_ERRORS as exc:
+            print(f'[ERROR] {getattr(make_node, "__name__", "node")}: {exc}', file=sys.stderr)
+            return 2
         executor.add_node(node)
         while rclpy.ok():
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
