@@ -8,24 +8,28 @@ Frames: R is inertial (origin at the table reference point P in the home pose,
 z up); L is fixed to the table with origin P. ``base_joints_R[i]`` is the base
 joint of actuator i in R, ``table_joints_L[i]`` its table joint in L.
 Per-actuator quantities are arrays of length l so that mixed actuators can be
-described; the shipped files give one value for all.
+described: the file gives one value for all or a list of l values. The actuator
+geometry must be regular at the home pose (Jacobian T_d of rank 6).
 """
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import yaml
 
 from hydrotest_model.errors import RigFileError
+from hydrotest_model.kinematics import T_d, actuator_lengths
 
 FORMAT_VERSION = 1
 NOMINAL_RIGS = ('nominal_l6', 'nominal_l8')
+SINGULAR_TOLERANCE = 1e-9   # T_d singular values below this times the largest count as zero
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +107,7 @@ class _Field:
     check: _Check
     allowed: str
     shape: tuple[int, ...] = ()
+    per_actuator: bool = False   # a scalar for all actuators or a list of l values
 
 
 def _positive(v: float) -> bool:
@@ -135,23 +140,23 @@ _SCHEMA: dict[str, dict[str, _Field]] = {
         'supply_pressure': _Field('Pa', *_POS),
         'bulk_modulus': _Field('Pa', *_POS),
         'oil_density': _Field('kg/m^3', *_POS),
-        'piston_area': _Field('m^2', *_POS),
-        'chamber_length': _Field('m', *_POS),
-        'stroke': _Field('m', *_POS),
-        'damping': _Field('N s/m', *_NONNEG),
-        'bypass_area': _Field('m^2', *_NONNEG),
+        'piston_area': _Field('m^2', *_POS, per_actuator=True),
+        'chamber_length': _Field('m', *_POS, per_actuator=True),
+        'stroke': _Field('m', *_POS, per_actuator=True),
+        'damping': _Field('N s/m', *_NONNEG, per_actuator=True),
+        'bypass_area': _Field('m^2', *_NONNEG, per_actuator=True),
         'bypass_transition_pressure': _Field('Pa', *_POS),
-        'dry_friction': _Field('N', *_NONNEG),
+        'dry_friction': _Field('N', *_NONNEG, per_actuator=True),
         'friction_velocity': _Field('m/s', *_POS),
     },
     'valve': {
-        'discharge_coefficient': _Field('1', _fraction, 'in (0, 1]'),
-        'spool_diameter': _Field('m', *_POS),
-        'lap': _Field('m', _any, 'finite, |x_u| < spool_stroke'),
-        'spool_stroke': _Field('m', *_POS),
-        'gain': _Field('m/V', *_POS),
-        'bandwidth_hz': _Field('Hz', *_POS),
-        'damping_ratio': _Field('1', *_POS),
+        'discharge_coefficient': _Field('1', _fraction, 'in (0, 1]', per_actuator=True),
+        'spool_diameter': _Field('m', *_POS, per_actuator=True),
+        'lap': _Field('m', _any, 'finite, |x_u| < spool_stroke', per_actuator=True),
+        'spool_stroke': _Field('m', *_POS, per_actuator=True),
+        'gain': _Field('m/V', *_POS, per_actuator=True),
+        'bandwidth_hz': _Field('Hz', *_POS, per_actuator=True),
+        'damping_ratio': _Field('1', *_POS, per_actuator=True),
         'command_limit': _Field('V', *_POS),
     },
 }
@@ -176,7 +181,7 @@ def load_rig(path: str | Path) -> Rig:
     RigFileError
         Naming the file and field, for malformed YAML, unknown or missing keys,
         a unit other than the expected one, non-finite or out-of-range values,
-        wrong array shapes and non-positive-definite inertia.
+        wrong array shapes, non-positive-definite inertia and singular actuator geometry.
     """
     path = Path(path)
     try:
@@ -202,19 +207,15 @@ def rig_from_dict(doc: Any, *, source: str = '<dict>') -> Rig:
     name = doc.get('name')
     if not isinstance(name, str) or not name:
         raise RigFileError(f'{where}: name must be a non-empty string')
-    values = {section: _read_section(doc, section, where) for section in _SCHEMA}
     names, base, table = _read_joints(doc.get('actuators'), where)
     n = len(names)
+    values = {section: _read_section(doc, section, n, where) for section in _SCHEMA}
     mech, hyd, valve = values['mechanics'], values['hydraulics'], values['valve']
     lap, spool_stroke = valve['lap'], valve['spool_stroke']
-    if abs(lap) >= spool_stroke:
-        raise RigFileError(f'{where}: valve.lap = {lap} m must satisfy |x_u| < spool_stroke '
-                           f'({spool_stroke} m)')
-
-    def per_actuator(v: float) -> np.ndarray:
-        return _frozen(np.full(n, float(v)))
-
-    return Rig(
+    if np.any(np.abs(lap) >= spool_stroke):
+        raise RigFileError(f'{where}: valve.lap = {lap.tolist()} m must satisfy |x_u| < '
+                           f'spool_stroke ({spool_stroke.tolist()} m)')
+    rig = Rig(
         name=name,
         mass=mech['mass'],
         inertia_cg=_frozen(mech['inertia_cg']),
@@ -224,27 +225,29 @@ def rig_from_dict(doc: Any, *, source: str = '<dict>') -> Rig:
         supply_pressure=hyd['supply_pressure'],
         bulk_modulus=hyd['bulk_modulus'],
         oil_density=hyd['oil_density'],
-        piston_area=per_actuator(hyd['piston_area']),
-        chamber_length=per_actuator(hyd['chamber_length']),
-        stroke=per_actuator(hyd['stroke']),
-        damping=per_actuator(hyd['damping']),
-        bypass_area=per_actuator(hyd['bypass_area']),
+        piston_area=_frozen(hyd['piston_area']),
+        chamber_length=_frozen(hyd['chamber_length']),
+        stroke=_frozen(hyd['stroke']),
+        damping=_frozen(hyd['damping']),
+        bypass_area=_frozen(hyd['bypass_area']),
         bypass_transition_pressure=hyd['bypass_transition_pressure'],
-        dry_friction=per_actuator(hyd['dry_friction']),
+        dry_friction=_frozen(hyd['dry_friction']),
         friction_velocity=hyd['friction_velocity'],
-        discharge_coefficient=per_actuator(valve['discharge_coefficient']),
-        spool_diameter=per_actuator(valve['spool_diameter']),
-        lap=per_actuator(lap),
-        spool_stroke=per_actuator(spool_stroke),
-        valve_gain=per_actuator(valve['gain']),
-        valve_bandwidth_hz=per_actuator(valve['bandwidth_hz']),
-        valve_damping_ratio=per_actuator(valve['damping_ratio']),
+        discharge_coefficient=_frozen(valve['discharge_coefficient']),
+        spool_diameter=_frozen(valve['spool_diameter']),
+        lap=_frozen(lap),
+        spool_stroke=_frozen(spool_stroke),
+        valve_gain=_frozen(valve['gain']),
+        valve_bandwidth_hz=_frozen(valve['bandwidth_hz']),
+        valve_damping_ratio=_frozen(valve['damping_ratio']),
         command_limit=valve['command_limit'],
         actuator_names=names,
         base_joints_R=_frozen(base),
         table_joints_L=_frozen(table),
         source=source,
     )
+    _check_geometry(rig, where)
+    return rig
 
 
 def _frozen(a: Any) -> np.ndarray:
@@ -259,17 +262,33 @@ def _reject_unknown(mapping: dict, allowed: set[str], where: str) -> None:
         raise RigFileError(f'{where}: unknown key(s) {unknown}; allowed: {sorted(allowed)}')
 
 
-def _read_section(doc: dict, section: str, where: str) -> dict[str, Any]:
+def _check_geometry(rig: Rig, where: str) -> None:
+    """Actuators of non-zero length whose Jacobian at home has rank 6 (all DOF held)."""
+    lengths = actuator_lengths(rig, rig.x1_home)
+    if np.any(lengths <= 0.0):
+        i = int(np.argmin(lengths))
+        raise RigFileError(f'{where}: actuators.joints[{i}]: base and table joint coincide at '
+                           f'the home pose')
+    sv = np.linalg.svd(T_d(rig), compute_uv=False)
+    rank = int(np.sum(sv > SINGULAR_TOLERANCE * sv[0]))
+    if rank < 6:
+        raise RigFileError(f'{where}: actuators: singular geometry, the Jacobian T_d at the '
+                           f'home pose has rank {rank} < 6 (singular values '
+                           f'{np.array2string(sv, precision=3)}): some table motion is neither '
+                           f'held nor driven by the actuators')
+
+
+def _read_section(doc: dict, section: str, n: int, where: str) -> dict[str, Any]:
     schema = _SCHEMA[section]
     body = doc.get(section)
     if not isinstance(body, dict):
         raise RigFileError(f'{where}: section {section!r} is missing or not a mapping')
     _reject_unknown(body, set(schema), f'{where}: {section}')
-    return {key: _read_entry(body, key, field, f'{where}: {section}.{key}')
+    return {key: _read_entry(body, key, field, n, f'{where}: {section}.{key}')
             for key, field in schema.items()}
 
 
-def _read_entry(body: dict, key: str, field: _Field, where: str) -> Any:
+def _read_entry(body: dict, key: str, field: _Field, n: int, where: str) -> Any:
     entry = body.get(key)
     if entry is None:
         raise RigFileError(f'{where}: missing (expected {{value: ..., unit: {field.unit}}})')
@@ -287,6 +306,8 @@ def _read_entry(body: dict, key: str, field: _Field, where: str) -> Any:
         raise RigFileError(f'{where}: value must be finite, got {entry["value"]!r}')
     if field.shape == (3, 3):
         return _inertia(value, where)
+    if field.per_actuator:
+        return _per_actuator(value, field, n, where)
     if value.shape != field.shape:
         raise RigFileError(f'{where}: value must have shape {field.shape or "scalar"}, '
                            f'got {value.shape or "scalar"}')
@@ -296,6 +317,19 @@ def _read_entry(body: dict, key: str, field: _Field, where: str) -> Any:
             raise RigFileError(f'{where}: value {v} {field.unit} out of range (allowed: '
                                f'{field.allowed})')
         return v
+    return value
+
+
+def _per_actuator(value: np.ndarray, field: _Field, n: int, where: str) -> np.ndarray:
+    """One value for all actuators or one per actuator, each in range."""
+    if value.shape not in ((), (n,)):
+        raise RigFileError(f'{where}: value must be a scalar or a list of {n} values (one per '
+                           f'actuator), got shape {value.shape}')
+    value = np.broadcast_to(value, (n,)).copy()
+    bad = [float(v) for v in value if not field.check(float(v))]
+    if bad:
+        raise RigFileError(f'{where}: value(s) {bad} {field.unit} out of range (allowed: '
+                           f'{field.allowed})')
     return value
 
 

@@ -1,0 +1,44 @@
+"""Fixtures of the rig-model tests: the shipped rigs and editable rig documents."""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+from model_cases import RIG_NAMES, symmetric_doc
+
+from hydrotest_model import Rig, load_rig, nominal_rig_path
+from hydrotest_model.rig import rig_from_dict
+
+
+@pytest.fixture(scope='session', params=RIG_NAMES)
+def rig(request: pytest.FixtureRequest) -> Rig:
+    """Each shipped rig in turn."""
+    return load_rig(nominal_rig_path(request.param))
+
+
+@pytest.fixture(scope='session')
+def rig_l8() -> Rig:
+    return load_rig(nominal_rig_path('nominal_l8'))
+
+
+@pytest.fixture(scope='session')
+def rig_l6() -> Rig:
+    return load_rig(nominal_rig_path('nominal_l6'))
+
+
+@pytest.fixture(scope='session')
+def _nominal_doc() -> dict:
+    return yaml.safe_load(Path(nominal_rig_path('nominal_l8')).read_text())
+
+
+@pytest.fixture
+def rig_doc(_nominal_doc: dict) -> dict:
+    """A fresh, editable copy of the nominal_l8 rig document."""
+    return copy.deepcopy(_nominal_doc)
+
+
+@pytest.fixture(scope='session')
+def rig_symmetric(_nominal_doc: dict) -> Rig:
+    return rig_from_dict(symmetric_doc(_nominal_doc), source='symmetric_l8')
