@@ -68,14 +68,37 @@ class Gains:
     def triple_pole(cls, w_c: float | np.ndarray = DEFAULT_BANDWIDTH) -> Gains:
         """Gains of a triple real pole at ``s = -w_c``: K2 = 3 w_c, K1 = 3 w_c^2, K0 = w_c^3.
 
-        The default w_c = 2 pi 20 rad/s comes from a heave-only closed-loop analysis of
-        the nominal l = 8 rig (DESIGN.md section 6; 10 kHz zero-order hold, nonlinear
-        plant with the second-order valve (4a)): the law assumes the static valve
-        (4b), so the valve lag is unmodelled, and a triple pole is sensitive to small
-        lags. At w_c = 2 pi 40 rad/s tracking is best but the loop goes unstable with a
-        100 Hz valve; at 2 pi 20 rad/s it stays stable for every valve f_v >= 100 Hz
-        of the study (Case II RMS error of the 20 Hz, 1.5 g burst: 1.5 % at
-        f_v = 1000 Hz, 4.3 % at 300 Hz, 12 % at 100 Hz).
+        The default w_c = 2 pi 20 rad/s is chosen for stability margin against the
+        unmodelled valve lag: the law assumes the static valve (4b), and a triple pole
+        is sensitive to small lags. Measured offline
+        (:func:`hydrotest_bringup.offline.simulate`: nominal l = 8 rig, nonlinear plant
+        (1a), (2a), second-order valve (4a), 10 kHz zero-order hold) on the
+        ``heave_burst`` of the standard signal set (z, 1.5 g at 20 Hz, 6 cycles between
+        2-cycle tapers), graded by :func:`hydrotest_bringup.grading.grade_run` over the
+        burst and 0.1 s of rest (RMS z error over the peak reference):
+
+        ==========  ===============  ==============  ==============  ===============
+        w_c / 2 pi  Case II 1000 Hz  Case II 300 Hz  Case II 100 Hz  Case I 1000 Hz
+        ==========  ===============  ==============  ==============  ===============
+        10 Hz       2.7 %            7.1 %           16 %            20 %
+        20 Hz       1.4 %            3.8 %           10 %            3.3 %
+        30 Hz       0.66 %           1.9 %           5.6 %           1.2 %
+        40 Hz       0.35 %           1.0 %           saturates       0.57 %
+        ==========  ===============  ==============  ==============  ===============
+
+        Over the burst alone (without the rest) the 2 pi 20 row reads 1.6 %, 4.5 %,
+        12 % and 3.2 %; Case I's error is partly a sag (mean -1.5 % of the peak): the
+        sqrt(p0 -/+ p) edge gains differ from the linear law's sqrt(p0 / 2) by about
+        +/-5 % around the gravity pressure.
+
+        With the 100 Hz valve the heave loop loses stability between 2 pi 33 and
+        2 pi 36 rad/s (a command oscillation growing into saturation), so 2 pi 20 rad/s
+        stays a factor of about 1.7 below that limit for every valve of the study
+        (f_v >= 100 Hz); the l = 6 runs with the 100 Hz valve (Table 2, run 5c: x, y, z
+        bursts) stay stable too. The price: a model error at the 10-25 Hz of the
+        standard signals passes the error dynamics nearly unattenuated
+        (|s^3 / (s + w_c)^3| = 0.35 at s = j w_c), and that is what grades the model
+        mismatches of Tables 2 and 3.
 
         Parameters
         ----------

@@ -21,10 +21,22 @@
 # the highest rates the flow allows (15 to 19 deg/s) instead of translations
 # being pushed into saturation. Vertical actuators carry z, roll and pitch,
 # horizontal ones x, y and yaw: sharing them in time is what the sequencing
-# below avoids. Caution: the feedback (triple pole near 2 pi 20 rad/s)
-# suppresses model errors at these low frequencies, so whether Case II and
-# Case IV separate on this rig is for the offline study to show; the levels
-# are meant to be tuned there, with amplitude_scale.
+# below avoids.
+#
+# What the offline sweep measured (`hydrotest study sweep`: this default signal
+# at 0.5 to 3 times its rate and 0.25 to 1.5 times its amplitude, nominal_l6,
+# hydrotest_bringup.studies.sweep): Case II's tracking error is proportional
+# to the peak actuator speed, 0.41 to 0.57 % per m/s whatever the mix of
+# amplitude and rate (the linear mechanics miss the change of J_x1 with the
+# pose; the flow error acts on the oil column, and the error polynomial turns
+# a slow jerk error into a position error 1/w_c^3 times as large). Case IV's
+# error does not grow with amplitude (0.02 % at this rate). So Case IV is
+# about ten times better, but at the valves' no-load speed (0.84 m/s) Case II
+# would still be below 0.5 %, a ++; beyond it every case saturates alike
+# (12 to 28 % at 1.06 to 1.22 m/s). With the default gains the speed law caps
+# Case II far below the paper's grades of Table 2 rows 2 and 4 (- / --) for
+# any motion within stroke and flow, so the levels stay where Case II's error
+# is largest without coming near saturation: 0.42 m/s (l = 8), 0.47 m/s (l = 6).
 format_version: 1
 name: large
 description: >-
