@@ -21,6 +21,7 @@ setup(
             'hydrotest = hydrotest_bringup.cli:main',
             'echo = hydrotest_bringup.echo_node:main',
             'recorder = hydrotest_bringup.recorder_node:main',
+            'player = hydrotest_bringup.player_node:main',
         ],
     },
 )

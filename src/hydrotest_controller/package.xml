@@ -7,7 +7,10 @@
   <maintainer email="hydrotest@example.com">hydrotest developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rclpy</exec_depend>
   <exec_depend>hydrotest_model</exec_depend>
+  <exec_depend>hydrotest_msgs</exec_depend>
+  <exec_depend>hydrotest_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <!-- CasADi (>= 3.6) and a C compiler (gcc) are also needed, for Cases III/IV; CasADi

@@ -10,6 +10,9 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>hydrotest_ros</exec_depend>
   <exec_depend>hydrotest_model</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>hydrotest_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 

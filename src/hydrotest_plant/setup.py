@@ -9,8 +9,10 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', ['config/plant.yaml']),
     ],
     install_requires=['setuptools'],
+    entry_points={'console_scripts': ['plant = hydrotest_plant.plant_node:main']},
     zip_safe=True,
     maintainer='hydrotest developers',
     maintainer_email='hydrotest@example.com',

@@ -25,9 +25,7 @@ def _fresh_domain_id() -> int:
     return 1 + (os.getpid() + next(_domain_ids)) % 100
 
 
-@pytest.fixture
-def ros_env() -> dict[str, str]:
-    """The environment for one test graph: own domain id, loopback-only DDS."""
+def _graph_environment() -> dict[str, str]:
     env = dict(os.environ)
     assert env.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST', \
         'tests must run in the hydrotest environment (scripts/env.sh): DDS not on loopback'
@@ -35,6 +33,18 @@ def ros_env() -> dict[str, str]:
     env['ROS_DOMAIN_ID'] = str(_fresh_domain_id())
     env['PYTHONUNBUFFERED'] = '1'
     return env
+
+
+@pytest.fixture
+def ros_env() -> dict[str, str]:
+    """The environment for one test graph: own domain id, loopback-only DDS."""
+    return _graph_environment()
+
+
+@pytest.fixture(scope='module')
+def module_ros_env() -> dict[str, str]:
+    """Like ros_env, for a graph that several tests of a module share."""
+    return _graph_environment()
 
 
 class Processes:

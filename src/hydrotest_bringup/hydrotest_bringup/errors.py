@@ -15,3 +15,7 @@ class BagError(ValueError):
 
 class SchemaError(LookupError):
     """A message definition (share/<pkg>/msg/<Type>.msg) or its type hash cannot be found."""
+
+
+class GraphError(RuntimeError):
+    """The graph could not be brought up or did not complete the run."""

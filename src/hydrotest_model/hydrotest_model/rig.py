@@ -384,3 +384,13 @@ def _read_joints(body: Any, where: str) -> tuple[tuple[str, ...], np.ndarray, np
         base.append(points[0])
         table.append(points[1])
     return tuple(names), np.array(base), np.array(table)
+
+
+def resolve_rig(name_or_path: str | Path) -> Rig:
+    """A shipped rig by name (``nominal_l6``, ``nominal_l8``) or a rig file by path."""
+    if str(name_or_path) in NOMINAL_RIGS:
+        return load_rig(nominal_rig_path(str(name_or_path)))
+    if not Path(name_or_path).is_file():
+        raise RigFileError(f'{name_or_path}: neither a shipped rig ({", ".join(NOMINAL_RIGS)}) '
+                           f'nor a rig file')
+    return load_rig(name_or_path)

@@ -30,10 +30,10 @@ def run_status(state: RunState, last_step: int, hardware_id: str,
     return status
 
 
-def find_run_state(array: DiagnosticArray) -> tuple[RunState, int] | None:
-    """(state, last_step) if `array` carries the run status, else None."""
+def find_run_state(array: DiagnosticArray) -> tuple[RunState, int, dict[str, str]] | None:
+    """(state, last_step, all values) if `array` carries the run status, else None."""
     for status in array.status:
         if status.name == RUN_STATUS:
             values = {kv.key: kv.value for kv in status.values}
-            return RunState(values['state']), int(values['last_step'])
+            return RunState(values['state']), int(values['last_step']), values
     return None

@@ -3,8 +3,11 @@
 At start the whole reference is sampled on the control grid (t_k = k dt from the
 integer k). Once `expected_subscribers` readers of setpoint_chunk are matched, it
 goes out as SetpointChunk messages of `chunk_steps` samples (reliable, KEEP_ALL:
-nothing is dropped however far ahead it runs). For every TableState of step k it
-also publishes the Setpoint of step k, which records the reference actually used.
+nothing is dropped however far ahead it runs); that is what the controller uses.
+The per-step Setpoint stream (for recording and live plots) is paced by /clock:
+at clock time t the node publishes the Setpoints of every step up to
+t / dt + `lookahead_steps`. It stays off the control loop's critical path: no
+subscription to table_state, no message per step on the plant's hot topics.
 """
 from __future__ import annotations
 
@@ -15,12 +18,13 @@ from pathlib import Path
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
 
-from hydrotest_msgs.msg import Setpoint, SetpointChunk, TableState
-from hydrotest_ros.conversions import header_stamp_and_step, time_from_ns
+from hydrotest_msgs.msg import Setpoint, SetpointChunk
+from hydrotest_ros.conversions import ns_from_time, time_from_ns
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
-from hydrotest_ros.topics import CONTROL_QOS, SETPOINT, SETPOINT_CHUNK, TABLE_STATE
+from hydrotest_ros.topics import CLOCK, CONTROL_QOS, SETPOINT, SETPOINT_CHUNK
 from hydrotest_setpoints.signal_set import SHIPPED_SETS, load_signal_set, signal_set_path
 from hydrotest_setpoints.signals import sample
 
@@ -31,10 +35,14 @@ PARAMS = (
           0.0, 100.0),
     Param('dt', 1e-4, 'control period [s]; must equal the plant dt', 1e-6, 1e-2),
     Param('settle_s', 0.1, 'time appended after the signal ends (table at rest) [s]', 0.0, 60.0),
+    Param('duration_s', 0.0, 'test length [s]; 0: the signal plus settle_s (a shorter one '
+          'cuts the signal)', 0.0, 3600.0),
     Param('chunk_steps', 1000, 'samples per SetpointChunk', 1, 100000),
     Param('expected_subscribers', 2, 'setpoint_chunk readers to wait for (controller, plant)',
           1, 64),
-    Param('publish_setpoint', True, 'answer each TableState with the Setpoint of its step'),
+    Param('publish_setpoint', True, 'publish the per-step Setpoint stream, paced by /clock'),
+    Param('lookahead_steps', 100, 'per-step Setpoints run this far ahead of /clock; must be >= '
+          "the plant's clock_period_steps so that the last steps are covered", 1, 1000000),
 )
 
 
@@ -44,24 +52,30 @@ def reference_samples(values: dict) -> np.ndarray:
     path = signal_set_path(name) if name in SHIPPED_SETS else Path(name)
     scale = values['amplitude_scale'] or None
     signal = load_signal_set(path, amplitude_scale=scale).signal(values['signal'] or None)
-    n_steps = math.ceil((signal.duration + values['settle_s']) / values['dt'] - 1e-9)
+    duration = values['duration_s'] or signal.duration + values['settle_s']
+    n_steps = math.ceil(duration / values['dt'] - 1e-9)
     return sample(signal, values['dt'], n_steps)
 
 
 class SetpointNode(Node):
-    """Publishes the reference as chunks ahead of time and per step on demand."""
+    """Publishes the reference as chunks ahead of time and per step, paced by /clock.
 
-    def __init__(self) -> None:
-        super().__init__('hydrotest_setpoints')
+    `samples` (n, 4, 6) replaces the signal set as the source (the player replays a
+    recorded reference this way); otherwise the signal set of the parameters is sampled.
+    """
+
+    def __init__(self, node_name: str = 'hydrotest_setpoints',
+                 samples: np.ndarray | None = None, **kwargs) -> None:
+        super().__init__(node_name, **kwargs)
         self.cfg = declare(self, PARAMS)
-        self.samples = reference_samples(self.cfg)
+        self.samples = reference_samples(self.cfg) if samples is None else samples
         self._dt_ns = round(self.cfg['dt'] * 1e9)
         self._chunk_pub = self.create_publisher(SetpointChunk, SETPOINT_CHUNK, CONTROL_QOS)
         self._setpoint_pub = self.create_publisher(Setpoint, SETPOINT, CONTROL_QOS)
         self._setpoint = Setpoint()
+        self._next_setpoint = 0
         if self.cfg['publish_setpoint']:
-            self.create_subscription(TableState, TABLE_STATE, self._on_state, CONTROL_QOS,
-                                     raw=True)
+            self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
         self._wait = self.create_timer(0.01, self._publish_chunks,
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'{self.samples.shape[0]} steps of {self.cfg["signal_set"]}/'
@@ -82,14 +96,16 @@ class SetpointNode(Node):
             self._chunk_pub.publish(chunk)
         self.get_logger().info(f'published {total} steps in {math.ceil(total / size)} chunks')
 
-    def _on_state(self, data: bytes) -> None:
-        stamp_ns, step = header_stamp_and_step(data)
-        k = min(step, self.samples.shape[0] - 1)  # past the end: hold the last (rest) sample
+    def _on_clock(self, clock: ClockMsg) -> None:
+        now_step = ns_from_time(clock.clock) // self._dt_ns
+        last = min(now_step + self.cfg['lookahead_steps'], self.samples.shape[0] - 1)
         msg = self._setpoint
-        msg.header.stamp = time_from_ns(stamp_ns)
-        msg.step = step
-        msg.position, msg.velocity, msg.acceleration, msg.jerk = self.samples[k]
-        self._setpoint_pub.publish(msg)
+        for k in range(self._next_setpoint, last + 1):
+            msg.header.stamp = time_from_ns(k * self._dt_ns)
+            msg.step = k
+            msg.position, msg.velocity, msg.acceleration, msg.jerk = self.samples[k]
+            self._setpoint_pub.publish(msg)
+        self._next_setpoint = max(self._next_setpoint, last + 1)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,0 +1,163 @@
+"""`hydrotest up`: bring the graph up as separate processes (or composed), run one test, stop.
+
+The processes are exactly what a user starts in separate terminals with
+`ros2 run` (here resolved like `hydrotest run`). The runner watches /diagnostics:
+the plant announces RunState.COMPLETE, the recorder reports 'finalized'; then
+every process gets SIGINT. The composed mode builds the same node classes in
+one process on one executor (the rclcpp component-container idea), for speed.
+"""
+from __future__ import annotations
+
+import enum
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hydrotest_bringup.errors import GraphError
+from hydrotest_bringup.executables import find_executable
+
+PLANT = ('hydrotest_plant', 'plant')
+CONTROLLER = ('hydrotest_controller', 'controller')
+SETPOINTS = ('hydrotest_setpoints', 'setpoints')
+RECORDER = ('hydrotest_bringup', 'recorder')
+
+
+class Layout(enum.Enum):
+    """How the nodes are hosted."""
+
+    PROCESSES = 'processes'   # one process per node, as from separate terminals
+    COMPOSED = 'composed'     # all nodes in one process, one executor
+
+
+@dataclass(frozen=True)
+class GraphConfig:
+    """One test run of the graph. Names follow the nodes' ROS parameters."""
+
+    rig: str = 'nominal_l8'
+    case: str = 'II'
+    signal_set: str = 'standard'
+    signal: str = ''
+    duration_s: float = 0.0
+    dt: float = 1e-4
+    bandwidth_hz: float = 20.0
+    time_mode: str = 'lockstep'
+    wall_rate_hz: float = 1000.0
+    bag: Path | None = Path('bags/up')
+    overwrite: bool = True
+    layout: Layout = Layout.PROCESSES
+    timeout_s: float = 600.0
+    extra_plant: dict[str, str] = field(default_factory=dict)
+
+    def node_parameters(self) -> dict[tuple[str, str], dict[str, str]]:
+        """ROS parameters of every node of the graph, as strings for `-p name:=value`."""
+        recording = self.bag is not None
+        params = {
+            PLANT: {'rig': self.rig, 'dt': repr(self.dt), 'time_mode': self.time_mode,
+                    'wall_rate_hz': repr(self.wall_rate_hz),
+                    # table_state readers: the controller, and the recorder when recording
+                    'expected_subscribers': str(2 if recording else 1), **self.extra_plant},
+            CONTROLLER: {'rig': self.rig, 'case': self.case,
+                         'bandwidth_hz': repr(self.bandwidth_hz)},
+            SETPOINTS: {'signal_set': self.signal_set, 'signal': self.signal,
+                        'dt': repr(self.dt), 'duration_s': repr(self.duration_s),
+                        # setpoint_chunk readers: controller, plant (+ recorder)
+                        'expected_subscribers': str(3 if recording else 2)},
+        }
+        if recording:
+            params[RECORDER] = {'bag_path': str(self.bag), 'overwrite': str(self.overwrite).lower()}
+        return params
+
+
+def ros_arguments(parameters: dict[str, str], node_name: str | None = None) -> list[str]:
+    """`--ros-args -p name:=value ...` (node-qualified `-p node:name:=value` if node_name)."""
+    args = ['--ros-args']
+    for name, value in parameters.items():
+        qualified = f'{node_name}:{name}' if node_name else name
+        args += ['-p', f'{qualified}:={value if value != "" else chr(39) * 2}']
+    return args
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What one run did: wall time, simulated steps, real-time factor, the bag."""
+
+    wall_s: float
+    steps: int
+    real_time_factor: float
+    us_per_step: dict[str, float]
+    bag: Path | None
+
+
+def start_processes(cfg: GraphConfig) -> dict[tuple[str, str], subprocess.Popen]:
+    """Start every node as its own process (recorder first, plant last)."""
+    procs = {}
+    for key, params in sorted(cfg.node_parameters().items(), key=lambda kv: kv[0] == PLANT):
+        exe = find_executable(*key)
+        procs[key] = subprocess.Popen([str(exe), *ros_arguments(params)],
+                                      stdin=subprocess.DEVNULL)
+    return procs
+
+
+def stop_processes(procs: dict[tuple[str, str], subprocess.Popen], timeout_s: float = 15.0) -> None:
+    """SIGINT every node (Fast DDS then frees its shared memory); SIGKILL only if it hangs."""
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + timeout_s
+    for proc in procs.values():
+        try:
+            proc.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
+    """Run one test through the graph and wait until it is complete and recorded."""
+    import rclpy
+
+    from hydrotest_bringup.monitor import GraphMonitor
+
+    if cfg.bag is not None and cfg.bag.exists() and not cfg.overwrite:
+        raise GraphError(f'bag {cfg.bag} exists (use --overwrite)')
+    rclpy.init(args=_composed_arguments(cfg) if cfg.layout is Layout.COMPOSED else None)
+    procs: dict = {}
+    try:
+        monitor = GraphMonitor(expect_recorder=cfg.bag is not None)
+        nodes = [monitor]
+        if cfg.layout is Layout.COMPOSED:
+            nodes += _composed_nodes(cfg)
+        else:
+            procs = start_processes(cfg)
+        result = monitor.wait(nodes, procs, cfg.timeout_s, progress=progress)
+    finally:
+        stop_processes(procs)
+        for node in locals().get('nodes', []):
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return RunResult(result.wall_s, result.steps, result.real_time_factor, result.us_per_step,
+                     cfg.bag)
+
+
+def _composed_arguments(cfg: GraphConfig) -> list[str]:
+    from hydrotest_bringup.monitor import NODE_NAMES
+
+    args = [sys.argv[0]]
+    for key, params in cfg.node_parameters().items():
+        args += ros_arguments(params, NODE_NAMES[key])
+    return args
+
+
+def _composed_nodes(cfg: GraphConfig) -> list:
+    from hydrotest_bringup.recorder_node import RecorderNode
+    from hydrotest_controller.controller_node import ControllerNode
+    from hydrotest_plant.plant_node import PlantNode
+    from hydrotest_setpoints.setpoint_node import SetpointNode
+
+    nodes = [ControllerNode(), SetpointNode()]
+    if cfg.bag is not None:
+        nodes.insert(0, RecorderNode())
+    return [*nodes, PlantNode()]

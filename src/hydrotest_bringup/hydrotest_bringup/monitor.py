@@ -1,0 +1,113 @@
+"""GraphMonitor: watches /diagnostics of a running graph until the test is complete and recorded."""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+
+from hydrotest_bringup.errors import GraphError
+from hydrotest_ros.node_main import SPIN_TIMEOUT_S
+from hydrotest_ros.run_status import RunState, find_run_state
+from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS
+
+NODE_NAMES = {
+    ('hydrotest_plant', 'plant'): 'hydrotest_plant',
+    ('hydrotest_controller', 'controller'): 'hydrotest_controller',
+    ('hydrotest_setpoints', 'setpoints'): 'hydrotest_setpoints',
+    ('hydrotest_bringup', 'recorder'): 'hydrotest_recorder',
+}
+PLANT_STATUS = 'hydrotest: plant'
+RECORDER_STATUS = 'hydrotest: recorder'
+
+
+@dataclass(frozen=True)
+class MonitorResult:
+    """As the plant measured it: wall time from the barrier to completion, steps, RTF, and
+    the mean microseconds per step of each phase of the lockstep period."""
+
+    wall_s: float
+    steps: int
+    real_time_factor: float
+    us_per_step: dict[str, float]
+
+
+class GraphMonitor(Node):
+    """Collects the plant's and the recorder's status from /diagnostics."""
+
+    def __init__(self, *, expect_recorder: bool) -> None:
+        super().__init__('hydrotest_up')
+        self.expect_recorder = expect_recorder
+        self.run_state = RunState.WAITING
+        self.last_step = -1
+        self.plant: dict[str, str] = {}
+        self.recorder: dict[str, str] = {}
+        self.completion: dict[str, str] = {}
+        self.create_subscription(DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, CONTROL_QOS)
+
+    def _on_diagnostics(self, array: DiagnosticArray) -> None:
+        found = find_run_state(array)
+        if found is not None:
+            self.run_state, self.last_step, values = found
+            if self.run_state is RunState.COMPLETE:
+                self.completion = values
+        for status in array.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if status.name == PLANT_STATUS:
+                self.plant = values
+            elif status.name == RECORDER_STATUS:
+                self.recorder = values
+                if values.get('state') == 'error':
+                    raise GraphError(f'recorder: {status.message}')
+
+    @property
+    def done(self) -> bool:
+        """Run complete and, if recording, the bag finalized."""
+        recorded = not self.expect_recorder or self.recorder.get('state') == 'finalized'
+        return self.run_state is RunState.COMPLETE and recorded
+
+    def wait(self, nodes: list[Node], procs: dict[tuple[str, str], subprocess.Popen],
+             timeout_s: float, *, progress: bool) -> MonitorResult:
+        """Spin `nodes` until done; raise GraphError if a process dies or time runs out."""
+        executor = EventsExecutor()
+        for node in nodes:
+            executor.add_node(node)
+        deadline, shown = time.monotonic() + timeout_s, 0.0
+        try:
+            while not self.done:
+                executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+                for key, proc in procs.items():
+                    if proc.poll() is not None:
+                        raise GraphError(f'{key[0]} {key[1]} exited with code {proc.returncode} '
+                                         f'before the run completed')
+                if time.monotonic() > deadline:
+                    raise GraphError(f'run not complete after {timeout_s:.0f} s (plant: '
+                                     f'{self.run_state.value}, step {self.plant.get("step")})')
+                if progress and time.monotonic() - shown > 0.5:
+                    shown = time.monotonic()
+                    self._print_progress()
+        finally:
+            for node in nodes:
+                executor.remove_node(node)
+            executor.shutdown()
+        if progress:
+            self._print_progress(final=True)
+        prefix = 'us_per_step:'
+        phases = {k[len(prefix):]: float(v) for k, v in self.completion.items()
+                  if k.startswith(prefix)}
+        return MonitorResult(float(self.completion['wall_s']), self.last_step + 1,
+                             float(self.completion['real_time_factor']), phases)
+
+    def _print_progress(self, final: bool = False) -> None:
+        total = self.last_step + 1 if self.last_step >= 0 else 0
+        step = int(self.plant.get('step', 0))
+        bar = '#' * int(30 * step / total) if total else ''
+        line = (f'\r[{bar:<30}] step {step}/{total or "?"}  '
+                f'RTF {self.plant.get("real_time_factor", "-")}  '
+                f'plant: {self.run_state.value}  recorder: {self.recorder.get("state", "-")}')
+        sys.stdout.write(line + ('\n' if final else ''))
+        sys.stdout.flush()

@@ -1,0 +1,131 @@
+"""`hydrotest_bringup player`: replay a bag on its topics.
+
+mode 'all': every recorded control topic is republished unchanged (raw CDR) in
+log-time order at `rate` x the recorded speed (0: as fast as possible), with
+/clock regenerated from the log times, but only if no other node publishes
+/clock (one clock owner per graph: a running plant owns it).
+mode 'setpoints': only the recorded reference, by step, so that a recorded test
+drives a live controller and plant: the player process then also hosts a setpoint
+node (same parameters, same chunking, Setpoints paced by /clock) whose source is
+the bag's reference instead of a signal set.
+"""
+from __future__ import annotations
+
+import enum
+import sys
+import time
+from pathlib import Path
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosbags.highlevel import AnyReader
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from hydrotest_bringup.echo_node import message_class
+from hydrotest_bringup.errors import BagError
+from hydrotest_ros.conversions import time_from_ns
+from hydrotest_ros.node_main import run_node
+from hydrotest_ros.parameters import Param, declare
+from hydrotest_ros.topics import CLOCK, CONTROL_QOS, CONTROL_TOPICS, TOPIC_TYPES
+from hydrotest_setpoints.bag_source import recorded_reference
+from hydrotest_setpoints.setpoint_node import SetpointNode
+
+PARAMS = (
+    Param('bag_path', '', 'bag to replay (rosbag2 directory or .mcap)'),
+    Param('mode', 'all', "'all' (every control topic) or 'setpoints' (the reference only)"),
+    Param('rate', 1.0, 'replay speed x recorded (mode all); 0: as fast as possible', 0.0, 1000.0),
+    Param('clock_period_s', 0.001, '/clock period in log time (mode all) [s]', 1e-5, 1.0),
+)
+
+
+class PlayMode(enum.Enum):
+    """What the player replays."""
+
+    ALL = 'all'
+    SETPOINTS = 'setpoints'
+
+
+class PlayerNode(Node):
+    """Republishes the recorded control topics in log-time order (mode all)."""
+
+    def __init__(self) -> None:
+        super().__init__('hydrotest_player')
+        cfg = declare(self, PARAMS)
+        try:
+            self.mode = PlayMode(cfg['mode'])
+        except ValueError:
+            raise BagError(f"parameter mode: {cfg['mode']!r} is not one of "
+                           f'{[m.value for m in PlayMode]}') from None
+        self.bag_path = _existing(cfg['bag_path'])
+        if self.mode is PlayMode.ALL:
+            self._start_playback(cfg['rate'], cfg['clock_period_s'])
+
+    def _start_playback(self, rate: float, clock_period_s: float) -> None:
+        self._reader = AnyReader([self.bag_path])
+        self._reader.open()
+        connections = [c for c in self._reader.connections if c.topic in CONTROL_TOPICS]
+        self._publishers = {c.topic: self.create_publisher(message_class(TOPIC_TYPES[c.topic]),
+                                                           c.topic, CONTROL_QOS)
+                            for c in connections}
+        self._messages = self._reader.messages(connections=connections)
+        self._clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
+        self._rate, self._clock_period_ns = rate, round(clock_period_s * 1e9)
+        self._start_wall = self._start_log = self._next_clock = None
+        self._publish_clock = None
+        self._count = 0
+        self._timer = self.create_timer(0.001, self._play,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _play(self) -> None:
+        if self._publish_clock is None:  # decided once, after discovery had a moment
+            self._publish_clock = self.count_publishers(CLOCK) <= 1
+        deadline = time.monotonic() + 0.005  # yield to the executor every few ms
+        for conn, log_ns, raw in self._messages:
+            self._pace(log_ns)
+            self._publishers[conn.topic].publish(bytes(raw))
+            self._count += 1
+            if time.monotonic() > deadline:
+                return
+        self._timer.cancel()
+        self._reader.close()
+        self.get_logger().info(f'replayed {self._count} messages')
+
+    def _pace(self, log_ns: int) -> None:
+        if self._start_log is None:
+            self._start_wall, self._start_log, self._next_clock = time.monotonic(), log_ns, log_ns
+        if self._publish_clock:
+            while self._next_clock <= log_ns:
+                self._clock_pub.publish(ClockMsg(clock=time_from_ns(self._next_clock)))
+                self._next_clock += self._clock_period_ns
+        if self._rate > 0.0:
+            due = self._start_wall + (log_ns - self._start_log) * 1e-9 / self._rate
+            delay = due - time.monotonic()
+            if delay > 0.0:
+                time.sleep(delay)
+
+
+def _existing(bag_path: str) -> Path:
+    path = Path(bag_path)
+    if not bag_path or not path.exists():
+        raise BagError(f'parameter bag_path: no bag at {bag_path!r}')
+    return path
+
+
+def make_player() -> list[Node]:
+    """The player node, plus in mode setpoints a setpoint node fed from the bag."""
+    player = PlayerNode()
+    if player.mode is PlayMode.ALL:
+        return [player]
+    reference, dt = recorded_reference(player.bag_path)
+    return [player, SetpointNode('hydrotest_player_setpoints', samples=reference,
+                                 parameter_overrides=[Parameter('dt', value=dt)])]
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script `player`."""
+    return run_node(make_player, args=args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,45 @@
+"""Printing grades the way a shaker engineer reads them (numbers beside the paper's symbols)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hydrotest_bringup.bag.history import RunHistory, read_history
+from hydrotest_bringup.grading import GradeResult, grade_run
+
+DOF_NAMES = ('x', 'y', 'z', 'phi', 'theta', 'psi')
+
+
+def format_grades(result: GradeResult) -> str:
+    """A small table: per DOF tracking error or coupling, acceleration error, then the grades."""
+    lines = [f'{"DOF":>6} {"excited":>8} {"tracking":>9} {"coupling":>9} {"acc rms g":>10} '
+             f'{"acc dB":>7}']
+    for d, name in enumerate(DOF_NAMES):
+        tracking = (f'{100 * result.tracking_error[d]:8.2f}%' if result.excited[d]
+                    else f'{"":>9}')
+        coupling = (f'{100 * result.coupling[d]:8.2f}%' if not result.excited[d]
+                    else f'{"":>9}')
+        db = f'{result.acceleration_peak_db[d]:+7.2f}' if result.excited[d] else f'{"":>7}'
+        lines.append(f'{name:>6} {"yes" if result.excited[d] else "no":>8} {tracking} '
+                     f'{coupling} {result.acceleration_error_rms_g[d]:10.4f} {db}')
+    lines.append(f'tracking {result.tracking_grade.value} (worst '
+                 f'{100 * result.worst_tracking_error:.2f} %), decoupling '
+                 f'{result.decoupling_grade.value} (worst {100 * result.worst_coupling:.2f} %), '
+                 f'acceleration {result.worst_acceleration_db:+.2f} dB '
+                 f'({result.acceleration_band.value})')
+    return '\n'.join(lines)
+
+
+def grade_history(h: RunHistory) -> GradeResult:
+    """Grade a recorded run: position and acceleration against the reference."""
+    return grade_run(h.times, h.z1, h.reference[:, 0], h.z3, h.reference[:, 2])
+
+
+def print_bag_grades(bag: str | Path) -> GradeResult:
+    """Print (and return) the grades of the run in `bag`."""
+    h = read_history(bag)
+    result = grade_history(h)
+    print(f'{bag}: {h.steps.size} steps, {int(np.sum(h.saturated))} saturated commands')
+    print(format_grades(result))
+    return result

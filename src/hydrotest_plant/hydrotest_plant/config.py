@@ -1,0 +1,54 @@
+"""Plant node configuration: ROS parameters, validated into a frozen record (no rclpy here)."""
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydrotest_model.rig import Rig, resolve_rig
+from hydrotest_plant.errors import PlantConfigError
+
+
+class TimeMode(enum.Enum):
+    """How the plant advances: lockstep simulated time or a wall-clock timer."""
+
+    LOCKSTEP = 'lockstep'   # publish state k, wait for the command of step k, integrate
+    WALL = 'wall'           # integrate on a wall timer, hold the last command, watchdog
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """Validated plant parameters (SI units)."""
+
+    rig: Rig
+    dt: float
+    substeps: int | None
+    time_mode: TimeMode
+    wall_rate_hz: float
+    command_timeout_s: float
+    expected_subscribers: int
+    clock_period_steps: int
+    auto_arm: bool
+    frame_id: str
+
+
+def plant_config(values: dict) -> PlantConfig:
+    """Validate the declared parameter values (see plant_node.PARAMS) into a PlantConfig."""
+    try:
+        mode = TimeMode(values['time_mode'])
+    except ValueError:
+        raise PlantConfigError(f"parameter time_mode: {values['time_mode']!r} is not one of "
+                               f'{[m.value for m in TimeMode]}') from None
+    rig = resolve_rig(values['rig'])
+    overrides = {key: np.full(rig.n_actuators, float(values[key]))
+                 for key, unset in (('valve_bandwidth_hz', 0.0), ('dry_friction', -1.0))
+                 if values[key] != unset}
+    if overrides:
+        rig = rig.replace(**overrides)
+    return PlantConfig(
+        rig=rig, dt=values['dt'], substeps=values['substeps'] or None, time_mode=mode,
+        wall_rate_hz=values['wall_rate_hz'], command_timeout_s=values['command_timeout_s'],
+        expected_subscribers=values['expected_subscribers'],
+        clock_period_steps=values['clock_period_steps'], auto_arm=values['auto_arm'],
+        frame_id=values['frame_id'])
