@@ -4,10 +4,13 @@
 SHELL := /bin/bash
 IN_ENV := scripts/in_env.sh
 
-.PHONY: demo test setup bench lint lock clean
+.PHONY: demo test setup bench lint lock clean reference-bag
 
+# The standard test (tapered sine bursts), Case II, 8 actuators, 10 kHz lockstep
+# simulated time, nodes as separate processes, recorded to bags/demo/, graded.
 demo: setup
-	@$(IN_ENV) hydrotest demo
+	@$(IN_ENV) hydrotest up --rig nominal_l8 --case II --signal-set standard --dt 1e-4 \
+	  --time-mode lockstep --bag bags/demo --overwrite
 
 test: setup
 	@scripts/test_deps.sh
@@ -17,7 +20,14 @@ setup:
 	@scripts/setup.sh
 
 bench: setup
-	@$(IN_ENV) hydrotest bench
+	@$(IN_ENV) python bench/bench_plant.py
+	@$(IN_ENV) python bench/bench_controller.py
+	@$(IN_ENV) python bench/bench_offline.py
+	@$(IN_ENV) python bench/bench_roundtrip.py
+
+# The small recorded run the replay tests use (regenerate after a model change).
+reference-bag: setup
+	@$(IN_ENV) hydrotest up --duration-s 0.2 --bag bags/reference --overwrite
 
 lint: setup
 	@$(IN_ENV) ruff check src tests bench scripts

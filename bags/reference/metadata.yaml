@@ -1,0 +1,218 @@
+rosbag2_bagfile_information:
+  version: 9
+  storage_identifier: mcap
+  duration:
+    nanoseconds: 1797246759957617056
+  starting_time:
+    nanoseconds_since_epoch: 0
+  message_count: 8214
+  topics_with_message_count:
+  - topic_metadata:
+      name: /hydrotest/table_state
+      type: hydrotest_msgs/msg/TableState
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_35f6806b2435c3681e72e18c6f7474de7628349393f6f5c3f89063d3ea80b857
+    message_count: 2000
+  - topic_metadata:
+      name: /hydrotest/actuator_state
+      type: hydrotest_msgs/msg/ActuatorState
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_1c4e9e68adbe7bd822d73fb7d0a393cd0445fb0cdf9996071e3737040cb05c41
+    message_count: 2000
+  - topic_metadata:
+      name: /hydrotest/valve_command
+      type: hydrotest_msgs/msg/ValveCommand
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_fac5df79046ebc1969aa573859ff513e79984f1e013ef166dd5ae14634eea2fa
+    message_count: 2000
+  - topic_metadata:
+      name: /hydrotest/setpoint
+      type: hydrotest_msgs/msg/Setpoint
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_a0acce2e33fa95cbfa9713eb538026e63f56007f35fbd85c86116e4aff058a69
+    message_count: 2000
+  - topic_metadata:
+      name: /hydrotest/setpoint_chunk
+      type: hydrotest_msgs/msg/SetpointChunk
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_995e7f8966329e817fc49eaee6ee276623ffc54d25cdf5885c392c14dcd7207d
+    message_count: 2
+  - topic_metadata:
+      name: /clock
+      type: rosgraph_msgs/msg/Clock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
+    message_count: 200
+  - topic_metadata:
+      name: /diagnostics
+      type: diagnostic_msgs/msg/DiagnosticArray
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
+    message_count: 12
+  compression_format: ''
+  compression_mode: ''
+  relative_file_paths:
+  - reference_0.mcap
+  - reference_1.mcap
+  - reference_2.mcap
+  - reference_3.mcap
+  - reference_4.mcap
+  - reference_5.mcap
+  - reference_6.mcap
+  files:
+  - path: reference_0.mcap
+    starting_time:
+      nanoseconds_since_epoch: 0
+    duration:
+      nanoseconds: 0
+    message_count: 0
+  - path: reference_1.mcap
+    starting_time:
+      nanoseconds_since_epoch: 1797246754957510140
+    duration:
+      nanoseconds: 0
+    message_count: 1
+  - path: reference_2.mcap
+    starting_time:
+      nanoseconds_since_epoch: 1797246755957595140
+    duration:
+      nanoseconds: 999847917
+    message_count: 2
+  - path: reference_3.mcap
+    starting_time:
+      nanoseconds_since_epoch: 0
+    duration:
+      nanoseconds: 1797246757957549496
+    message_count: 110
+  - path: reference_4.mcap
+    starting_time:
+      nanoseconds_since_epoch: 100000
+    duration:
+      nanoseconds: 1797246758957364676
+    message_count: 6297
+  - path: reference_5.mcap
+    starting_time:
+      nanoseconds_since_epoch: 153800000
+    duration:
+      nanoseconds: 1797246759803817056
+    message_count: 1804
+  - path: reference_6.mcap
+    starting_time:
+      nanoseconds_since_epoch: 0
+    duration:
+      nanoseconds: 0
+    message_count: 0
+  custom_data: {}
+  ros_distro: jazzy
