@@ -48,6 +48,7 @@ class ControllerNode(Node):
         gains = Gains.triple_pole(2.0 * np.pi * cfg['bandwidth_hz'])
         self.law = ControlLaw(resolve_rig(cfg['rig']), case, gains)
         self.n_act = self.law.n_actuators
+        self._warm_up()
         self._reference: np.ndarray | None = None   # (total_steps, 4, 6)
         self._available = 0                         # steps 0 .. _available - 1 received
         self._chunks: dict[int, np.ndarray] = {}    # out-of-order chunks by start step
@@ -58,6 +59,11 @@ class ControllerNode(Node):
         self.create_subscription(TableState, TABLE_STATE, self._on_state, CONTROL_QOS)
         self.get_logger().info(f'Case {case.name} on rig {self.law.rig.name} '
                                f'(l = {self.n_act}), w_c = 2 pi {cfg["bandwidth_hz"]} rad/s')
+
+    def _warm_up(self) -> None:
+        """Load the compiled law now (hundreds of ms the first time), not on the first state."""
+        zeros = np.zeros(6)
+        self.law.command_compiled(zeros, zeros, zeros, np.zeros(self.n_act), np.zeros((4, 6)))
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
         if self._reference is None:

@@ -76,6 +76,7 @@ class PlantNode(Node):
         super().__init__('hydrotest_plant')
         self.cfg = plant_config(declare(self, PARAMS))
         self.plant = Plant(self.cfg.rig, dt=self.cfg.dt, substeps=self.cfg.substeps)
+        self._warm_up()
         self.n_act = self.cfg.rig.n_actuators
         self._null = np.zeros(self.n_act)
         self._u = self.plant.equilibrium_command.copy()
@@ -107,6 +108,12 @@ class PlantNode(Node):
             f'{self.plant.substeps} RK4 sub-steps, {self.cfg.time_mode.value}')
 
     # -- start-up and services ------------------------------------------------------------
+
+    def _warm_up(self) -> None:
+        """Load the compiled kernels now, not in the first control period (then start over)."""
+        self.plant.step(self.plant.equilibrium_command)
+        self.plant.outputs()
+        self.plant.reset()
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
         if self._total_steps is None:

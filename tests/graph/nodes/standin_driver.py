@@ -1,0 +1,107 @@
+"""A stand-in valve driver, written only from hydrotest_msgs and DESIGN.md section 3.
+
+It does not import the plant or the model package: it is what a hardware team
+would write first. Its "rig" is a table on 8 ideal flow-source actuators (no oil
+compliance, no valve lag): actuator i extends at `SPEED_PER_VOLT` * u_i, the
+table moves by the least-squares inverse of the actuator Jacobian at home, and
+the load pressures are the constant ones that carry the weight. It runs in wall
+time: every period it publishes TableState of step k and holds the newest
+ValveCommand (zero-order hold), nulling it after WATCHDOG_S without one.
+Usage: standin_driver.py RIG_YAML STEPS RATE_HZ; prints one JSON summary line.
+"""
+import json
+import sys
+import time
+
+import numpy as np
+import rclpy
+import yaml
+from rclpy.executors import ExternalShutdownException
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from hydrotest_msgs.msg import TableState, ValveCommand
+
+QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL,
+                 depth=1000)
+SPEED_PER_VOLT = 0.042      # m/s per V: 4.8e-3 m^3/s per mm of spool / A_K, at 0.2 mm/V
+WATCHDOG_S = 0.02
+
+
+def home_jacobian(rig: dict) -> np.ndarray:
+    """Rows [e_i, a_i x e_i]: actuator rates from table velocity and body rates at home."""
+    rows = []
+    for joint in rig['actuators']['joints']:
+        base, table = np.array(joint['base'], float), np.array(joint['table'], float)
+        e = (table - base) / np.linalg.norm(table - base)
+        rows.append(np.concatenate([e, np.cross(table, e)]))
+    return np.array(rows)
+
+
+def main() -> None:
+    rig = yaml.safe_load(open(sys.argv[1]))
+    steps, rate = int(sys.argv[2]), float(sys.argv[3])
+    J = home_jacobian(rig)
+    J_pinv = np.linalg.pinv(J)
+    n = J.shape[0]
+    # PyYAML reads '1.0e4' (no exponent sign) as a string: convert explicitly
+    weight = float(rig['mechanics']['mass']['value']) * float(rig['mechanics']['gravity']['value'])
+    area = float(rig['hydraulics']['piston_area']['value'])
+    vertical = np.abs(J[:, 2]) > 0.9
+    pressure = np.where(vertical, weight / (area * vertical.sum()), 0.0)
+
+    rclpy.init()
+    node = rclpy.create_node('standin_driver')
+    pub = node.create_publisher(TableState, '/hydrotest/table_state', QOS)
+    latest = {'u': np.zeros(n), 'at': 0.0, 'answered': 0, 'stamp_ok': True, 'last_step': -1}
+    stamps = {}
+
+    def on_command(msg: ValveCommand) -> None:
+        latest['u'], latest['at'] = np.asarray(msg.command, dtype=float), time.monotonic()
+        latest['answered'] += 1
+        latest['stamp_ok'] &= stamps.get(msg.step) == (msg.header.stamp.sec,
+                                                       msg.header.stamp.nanosec)
+        latest['last_step'] = msg.step
+
+    node.create_subscription(ValveCommand, '/hydrotest/valve_command', on_command, QOS)
+    z1, z2, z2_old = np.zeros(6), np.zeros(6), np.zeros(6)
+    peak, commands_finite, dt = np.zeros(6), True, 1.0 / rate
+    try:
+        while pub.get_subscription_count() == 0:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        time.sleep(1.0)  # the controller needs the reference chunks before the first state
+        start = latest['at'] = time.monotonic()
+        for k in range(steps):
+            msg = TableState()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(k * round(dt * 1e9), 10**9)
+            stamps[k] = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+            msg.header.frame_id = 'R'
+            msg.step = k
+            msg.position, msg.velocity = z1, z2
+            msg.acceleration = (z2 - z2_old) / dt
+            msg.pressure = pressure.tolist()
+            pub.publish(msg)
+            while time.monotonic() < start + (k + 1) * dt:
+                rclpy.spin_once(node, timeout_sec=max(0.0, start + (k + 1) * dt
+                                                      - time.monotonic()))
+            stale = time.monotonic() - latest['at'] > WATCHDOG_S
+            u = np.zeros(n) if stale else latest['u']
+            commands_finite &= bool(np.all(np.isfinite(u)))
+            z2_old, z2 = z2, J_pinv @ (SPEED_PER_VOLT * np.nan_to_num(u))
+            z1 = z1 + z2 * dt
+            peak = np.maximum(peak, np.abs(z1))
+        print(json.dumps({'steps': steps, 'answered': latest['answered'],
+                          'stamps_copied': bool(latest['stamp_ok']),
+                          'last_answered_step': latest['last_step'],
+                          'commands_finite': commands_finite, 'peak': peak.tolist()}),
+              flush=True)
+        while rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

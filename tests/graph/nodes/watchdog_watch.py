@@ -1,0 +1,57 @@
+"""Test node: report (as JSON lines with time.monotonic()) when the plant runs and when its
+watchdog trips, and the largest spool opening in the table states after the trip.
+
+Usage: watchdog_watch.py. Prints {"event": "running"} after 200 table states,
+{"event": "watchdog", "t": ..., "trips": n} whenever the plant's watchdog_trips count
+grows, and {"event": "spool", "t": ..., "max_abs": ...} for every 100th state after that.
+"""
+import json
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import ExternalShutdownException
+
+from hydrotest_msgs.msg import TableState
+from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TABLE_STATE
+
+
+def emit(**record) -> None:
+    print(json.dumps({'t': time.monotonic(), **record}), flush=True)
+
+
+def main() -> None:
+    rclpy.init()
+    node = rclpy.create_node('test_watchdog_watch')
+    seen = {'states': 0, 'trips': 0}
+
+    def on_state(msg: TableState) -> None:
+        seen['states'] += 1
+        if seen['states'] == 200:
+            emit(event='running')
+        if seen['trips'] and seen['states'] % 100 == 0:
+            emit(event='spool', max_abs=float(np.max(np.abs(msg.spool))))
+
+    def on_diagnostics(array: DiagnosticArray) -> None:
+        for status in array.status:
+            values = {kv.key: kv.value for kv in status.values}
+            trips = int(values.get('watchdog_trips', 0))
+            if trips > seen['trips']:
+                seen['trips'] = trips
+                emit(event='watchdog', trips=trips, level=int.from_bytes(status.level, 'little'))
+
+    node.create_subscription(TableState, TABLE_STATE, on_state, CONTROL_QOS)
+    node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diagnostics, CONTROL_QOS)
+    try:
+        while rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.05)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,41 @@
+"""Drop-in: the unchanged controller node controls a driver it has never seen (issue 5).
+
+tests/graph/nodes/standin_driver.py is written only from the message definitions
+and the driver contract: it shares no code with the plant or the model.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hydrotest_setpoints.signal_set import load_signal_set, signal_set_path
+from hydrotest_setpoints.signals import sample
+
+pytestmark = pytest.mark.graph
+
+RIG_FILE = (Path(__file__).resolve().parents[2] / 'src' / 'hydrotest_model' / 'hydrotest_model'
+            / 'rigs' / 'nominal_l8.yaml')
+STEPS, RATE_HZ = 2000, 1000.0
+
+
+def test_controller_controls_a_standin_driver_in_wall_time(processes):
+    processes.start('hydrotest', 'run', 'hydrotest_controller', 'controller')
+    processes.start('hydrotest', 'run', 'hydrotest_setpoints', 'setpoints', '--ros-args',
+                    '-p', f'dt:={1.0 / RATE_HZ}', '-p', 'expected_subscribers:=1',
+                    '-p', 'publish_setpoint:=false')
+    driver = processes.start_node_script('standin_driver', str(RIG_FILE), str(STEPS),
+                                         str(RATE_HZ))
+    summary = json.loads(driver.stdout.readline())
+    assert summary['commands_finite']
+    assert summary['stamps_copied']  # every ValveCommand carried its state's stamp
+    assert summary['answered'] >= 0.95 * STEPS  # wall time: a few late answers are allowed
+    assert summary['last_answered_step'] >= STEPS - 10
+    # it is controlled: the stand-in table follows the burst in x
+    reference = sample(load_signal_set(signal_set_path('standard')).signal(), 1.0 / RATE_HZ,
+                       STEPS)
+    x_peak = np.max(np.abs(reference[:, 0, 0]))
+    assert 0.3 * x_peak < summary['peak'][0] < 3.0 * x_peak
+    assert max(summary['peak'][1:3]) < 3.0 * x_peak

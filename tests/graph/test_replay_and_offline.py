@@ -1,0 +1,74 @@
+"""The committed reference bag: replayed into a live graph, and against the offline loop."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from hydrotest_bringup.bag.history import read_history
+from hydrotest_bringup.offline import simulate
+from hydrotest_controller.cases import Case
+from hydrotest_controller.gains import Gains
+from hydrotest_controller.laws import ControlLaw
+from hydrotest_model.rig import resolve_rig
+from hydrotest_setpoints.bag_source import recorded_reference
+
+pytestmark = pytest.mark.graph
+
+REFERENCE_BAG = Path(__file__).resolve().parents[2] / 'bags' / 'reference'
+TOLERANCE = 1e-9  # relative to each signal's peak: same kernels, same order of operations
+
+
+def _assert_same_trajectory(got, want) -> None:
+    np.testing.assert_array_equal(got.steps, want.steps)
+    for name in ('z1', 'z2', 'z3', 'pressure'):
+        a, b = getattr(got, name), getattr(want, name)
+        scale = np.maximum(np.max(np.abs(b), axis=0), 1e-12)
+        assert np.max(np.abs(a - b) / scale) < TOLERANCE, name
+
+
+def test_reference_bag_replays_into_live_controller_and_plant(processes, tmp_path):
+    """Only the recorded setpoints are replayed; controller and plant recompute the rest."""
+    bag = tmp_path / 'replayed'
+    processes.start('hydrotest', 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
+                    '-p', f'bag_path:={bag}')
+    processes.start('hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
+                    '-p', 'expected_subscribers:=2')
+    processes.start('hydrotest', 'run', 'hydrotest_controller', 'controller')
+    processes.start('hydrotest', 'run', 'hydrotest_bringup', 'player', '--ros-args',
+                    '-p', f'bag_path:={REFERENCE_BAG}', '-p', 'mode:=setpoints',
+                    '-p', 'expected_subscribers:=3')
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not _finalized(bag / 'metadata.yaml'):
+        time.sleep(0.2)
+    processes.stop_all()
+    replayed, original = read_history(bag), read_history(REFERENCE_BAG)
+    _assert_same_trajectory(replayed, original)
+    np.testing.assert_array_equal(replayed.command, original.command)
+
+
+def _finalized(metadata: Path) -> bool:
+    """All 2000 table states are in finalized files (the recorder closes after draining)."""
+    if not metadata.exists():
+        return False
+    info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
+    return any(t['topic_metadata']['name'] == '/hydrotest/table_state'
+               and t['message_count'] == 2000 for t in info['topics_with_message_count'])
+
+
+def test_offline_loop_and_graph_give_the_same_trajectory():
+    """The same test through the one-process loop and through the ROS graph (the bag)."""
+    graph = read_history(REFERENCE_BAG)
+    reference, dt = recorded_reference(REFERENCE_BAG)
+    rig = resolve_rig('nominal_l8')
+    law = ControlLaw(rig, Case.II, Gains.triple_pole(2 * np.pi * 20.0))
+    offline = simulate(rig, law, reference, dt=dt)
+    for name, ours in (('z1', offline.z1), ('z2', offline.z2), ('z3', offline.z3),
+                       ('pressure', offline.p)):
+        theirs = getattr(graph, name)
+        scale = np.maximum(np.max(np.abs(theirs), axis=0), 1e-12)
+        assert np.max(np.abs(ours - theirs) / scale) < TOLERANCE, name
+    np.testing.assert_allclose(offline.u, graph.command, rtol=0, atol=1e-9)
