@@ -46,6 +46,55 @@ def _up(args: argparse.Namespace) -> int:
     return 0
 
 
+def _play(args: argparse.Namespace) -> int:
+    """`hydrotest play BAG`: the player node, in this process (like `ros2 bag play`)."""
+    params = [f'bag_path:={args.bag}', f'rate:={args.rate}',
+              f'mode:={"setpoints" if args.setpoints_only else "all"}',
+              f'wait_for_subscribers:={args.wait_for_subscribers}']
+    return _run(argparse.Namespace(package='hydrotest_bringup', executable='player',
+                                   argv=['--ros-args', *[a for p in params for a in ('-p', p)]]))
+
+
+def _report(args: argparse.Namespace) -> int:
+    """`hydrotest report BAG`: grades, and PNG plots of the six DOFs and the pressures."""
+    from hydrotest_bringup.bag.history import read_history
+    from hydrotest_bringup.plots import plot_history, plot_pressures
+    from hydrotest_bringup.reporting import format_grades, grade_history
+
+    history = read_history(args.bag)
+    result = grade_history(history)
+    out = Path(args.out or args.bag)
+    name = Path(args.bag).name
+    title = (f'{name}: tracking {result.tracking_grade.value} '
+             f'({100 * result.worst_tracking_error:.2f} %), decoupling '
+             f'{result.decoupling_grade.value} ({100 * result.worst_coupling:.2f} %)')
+    print(format_grades(result))
+    print(plot_history(history.times, history.z1, history.reference[:, 0], title,
+                       out / f'{name}_dofs.png'))
+    print(plot_pressures(history.times, history.pressure, history.command, f'{name}: actuators',
+                         out / f'{name}_actuators.png'))
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    """`hydrotest bench`: measure and print the performance figures."""
+    import json
+
+    from hydrotest_bringup.bench import graph_figures, kernel_figures
+
+    figures = kernel_figures()
+    if not args.offline_only:
+        figures.update(graph_figures(args.duration_s))
+    if args.json:
+        print(json.dumps(figures))
+    else:
+        for key, value in figures.items():
+            shown = (', '.join(f'{k} {v:.1f}' for k, v in value.items())
+                     if isinstance(value, dict) else f'{value:.3f}')
+            print(f'{key:36s} {shown}')
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of all verbs."""
     parser = argparse.ArgumentParser(
@@ -82,6 +131,27 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument('--no-record', action='store_true', help='run without the recorder')
     up.add_argument('--timeout-s', type=float, default=600.0)
     up.set_defaults(func=_up)
+
+    play = verbs.add_parser('play', help='replay a bag on its topics (like ros2 bag play)')
+    play.add_argument('bag', help='rosbag2 directory or .mcap')
+    play.add_argument('--rate', type=float, default=1.0, help='x recorded speed; 0: flat out')
+    play.add_argument('--setpoints-only', action='store_true',
+                      help='replay only the reference, by step, into a live controller + plant')
+    play.add_argument('--wait-for-subscribers', type=int, default=0, metavar='N',
+                      help='start once a replayed topic has N subscribers')
+    play.set_defaults(func=_play)
+
+    report = verbs.add_parser('report', help='grades and PNG plots of a recorded run')
+    report.add_argument('bag')
+    report.add_argument('--out', help='directory for the PNGs (default: the bag directory)')
+    report.set_defaults(func=_report)
+
+    bench = verbs.add_parser('bench', help='measure the performance figures')
+    bench.add_argument('--json', action='store_true', help='one JSON object')
+    bench.add_argument('--offline-only', action='store_true', help='skip the ROS graph runs')
+    bench.add_argument('--duration-s', type=float, default=1.0,
+                       help='simulated length of each graph run [s]')
+    bench.set_defaults(func=_bench)
 
     add_study_parser(verbs)
     return parser

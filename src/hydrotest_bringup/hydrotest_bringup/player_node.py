@@ -36,6 +36,8 @@ PARAMS = (
     Param('mode', 'all', "'all' (every control topic) or 'setpoints' (the reference only)"),
     Param('rate', 1.0, 'replay speed x recorded (mode all); 0: as fast as possible', 0.0, 1000.0),
     Param('clock_period_s', 0.001, '/clock period in log time (mode all) [s]', 1e-5, 1.0),
+    Param('wait_for_subscribers', 0, 'mode all: start once a replayed topic has this many '
+          'subscribers (a volatile late joiner misses what was sent before it matched)', 0, 64),
 )
 
 
@@ -59,31 +61,36 @@ class PlayerNode(Node):
                            f'{[m.value for m in PlayMode]}') from None
         self.bag_path = _existing(cfg['bag_path'])
         if self.mode is PlayMode.ALL:
-            self._start_playback(cfg['rate'], cfg['clock_period_s'])
+            self._start_playback(cfg['rate'], cfg['clock_period_s'], cfg['wait_for_subscribers'])
 
-    def _start_playback(self, rate: float, clock_period_s: float) -> None:
+    def _start_playback(self, rate: float, clock_period_s: float, wait_for: int) -> None:
         self._reader = AnyReader([self.bag_path])
         self._reader.open()
         connections = [c for c in self._reader.connections if c.topic in CONTROL_TOPICS]
-        self._publishers = {c.topic: self.create_publisher(message_class(TOPIC_TYPES[c.topic]),
-                                                           c.topic, CONTROL_QOS)
-                            for c in connections}
+        self._replay_publishers = {
+            c.topic: self.create_publisher(message_class(TOPIC_TYPES[c.topic]), c.topic,
+                                           CONTROL_QOS)
+            for c in connections}
         self._messages = self._reader.messages(connections=connections)
         self._clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
         self._rate, self._clock_period_ns = rate, round(clock_period_s * 1e9)
         self._start_wall = self._start_log = self._next_clock = None
         self._publish_clock = None
+        self._wait_for = wait_for
         self._count = 0
         self._timer = self.create_timer(0.001, self._play,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _play(self) -> None:
+        if self._wait_for and max(p.get_subscription_count()
+                                  for p in self._replay_publishers.values()) < self._wait_for:
+            return
         if self._publish_clock is None:  # decided once, after discovery had a moment
             self._publish_clock = self.count_publishers(CLOCK) <= 1
         deadline = time.monotonic() + 0.005  # yield to the executor every few ms
         for conn, log_ns, raw in self._messages:
             self._pace(log_ns)
-            self._publishers[conn.topic].publish(bytes(raw))
+            self._replay_publishers[conn.topic].publish(bytes(raw))
             self._count += 1
             if time.monotonic() > deadline:
                 return

@@ -57,3 +57,40 @@ def plot_history(times: np.ndarray, z1: np.ndarray, z1d: np.ndarray, title: str,
     fig.suptitle(title, fontsize='medium')
     fig.savefig(path, dpi=dpi)
     return path
+
+
+def plot_pressures(times: np.ndarray, pressure: np.ndarray, command: np.ndarray, title: str,
+                   path: str | Path, *, supply_pressure: float | None = None,
+                   dpi: int = 110) -> Path:
+    """Write a PNG of the load pressures p_i [MPa] and valve commands u_i [V] of every actuator.
+
+    Parameters
+    ----------
+    times : (N,) array [s]
+    pressure : (N, l) array
+        Load pressures p_A - p_B [Pa].
+    command : (N, l) array
+        Valve commands [V] (NaN where none was recorded).
+    supply_pressure : float, optional
+        p0 [Pa], drawn as +/- limits.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig = Figure(figsize=(11.0, 6.0), layout='constrained')
+    FigureCanvasAgg(fig)
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    for i in range(pressure.shape[1]):
+        top.plot(times, pressure[:, i] * 1e-6, linewidth=0.8, label=f'{i}')
+        bottom.plot(times, command[:, i], linewidth=0.8)
+    if supply_pressure is not None:
+        for sign in (-1.0, 1.0):
+            top.axhline(sign * supply_pressure * 1e-6, color='0.3', linestyle=':', linewidth=0.8)
+    top.set_ylabel('p [MPa]')
+    bottom.set_ylabel('u [V]')
+    bottom.set_xlabel('t [s]')
+    for ax in (top, bottom):
+        ax.grid(True, linewidth=0.3)
+    top.legend(title='actuator', ncols=8, fontsize='small', loc='upper right')
+    fig.suptitle(title, fontsize='medium')
+    fig.savefig(path, dpi=dpi)
+    return path

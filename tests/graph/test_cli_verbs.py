@@ -1,0 +1,42 @@
+"""`hydrotest play`, `hydrotest report` and `hydrotest bench` on the committed reference bag."""
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.graph
+
+REFERENCE_BAG = Path(__file__).resolve().parents[2] / 'bags' / 'reference'
+
+
+def test_play_republishes_the_recorded_states(processes):
+    echo = processes.start('hydrotest', 'run', 'hydrotest_bringup', 'echo',
+                           '/hydrotest/table_state', '--type', 'hydrotest_msgs/msg/TableState',
+                           '--count', '3')
+    processes.start('hydrotest', 'play', str(REFERENCE_BAG), '--rate', '0',
+                    '--wait-for-subscribers', '1')
+    out, err = echo.communicate(timeout=60)
+    assert echo.returncode == 0, err
+    assert out.count('---') == 3 and 'step: ' in out
+
+
+def test_report_grades_the_bag_and_writes_plots(ros_env, tmp_path):
+    proc = subprocess.run(['hydrotest', 'report', str(REFERENCE_BAG), '--out', str(tmp_path)],
+                          env=ros_env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert 'tracking ++' in proc.stdout
+    for name in ('reference_dofs.png', 'reference_actuators.png'):
+        png = tmp_path / name
+        assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n' and png.stat().st_size > 10_000
+
+
+def test_bench_prints_the_offline_figures_as_json(ros_env):
+    proc = subprocess.run(['hydrotest', 'bench', '--offline-only', '--json'], env=ros_env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    figures = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert {'plant_period_us', 'law_case_II_us', 'offline_case_II_rtf'} <= set(figures)
+    assert all(value > 0 for value in figures.values())
