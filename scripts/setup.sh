@@ -11,6 +11,7 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 
+started=$(date +%s)
 python=${PYTHON:-python3.11}
 venv=.venv
 lock=requirements/lock.txt
@@ -30,6 +31,7 @@ if [ ! -x "$venv/bin/python" ] || [ "$(cat "$venv_stamp" 2>/dev/null)" != "$want
   pip_install 'pip==26.3'
   pip_install --requirement "$lock"
   echo "$want" > "$venv_stamp"
+  did_work=1
 fi
 ln -sf ../../scripts/hydrotest "$venv/bin/hydrotest"
 
@@ -52,4 +54,7 @@ if [ "$(cat "$build_stamp" 2>/dev/null)" != "$build_hash" ]; then
       console_stderr+
   )
   echo "$build_hash" > "$build_stamp"
+  did_work=1
 fi
+[ -n "${did_work:-}" ] && say "ready in $(( $(date +%s) - started )) s"
+exit 0
