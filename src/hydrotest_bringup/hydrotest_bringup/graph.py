@@ -4,7 +4,9 @@ The processes are exactly what a user starts in separate terminals with
 `ros2 run` (here resolved like `hydrotest run`). The runner watches /diagnostics:
 the plant announces RunState.COMPLETE, the recorder reports 'finalized'; then
 every process gets SIGINT. The composed mode builds the same node classes in
-one process on one executor (the rclcpp component-container idea), for speed.
+one process on one executor (the rclcpp component-container idea), for speed; there
+table_state and valve_command go from plant to controller and back in-process
+(hydrotest_ros.local_link), and over DDS only to other readers such as the recorder.
 """
 from __future__ import annotations
 
@@ -155,9 +157,12 @@ def _composed_nodes(cfg: GraphConfig) -> list:
     from hydrotest_bringup.recorder_node import RecorderNode
     from hydrotest_controller.controller_node import ControllerNode
     from hydrotest_plant.plant_node import PlantNode
+    from hydrotest_ros.local_link import LocalLink
+    from hydrotest_ros.topics import TABLE_STATE, VALVE_COMMAND
     from hydrotest_setpoints.setpoint_node import SetpointNode
 
-    nodes = [ControllerNode(), SetpointNode()]
+    link = LocalLink((TABLE_STATE, VALVE_COMMAND))  # the lockstep hop, without DDS
+    nodes = [ControllerNode(link=link), SetpointNode()]
     if cfg.bag is not None:
         nodes.insert(0, RecorderNode())
-    return [*nodes, PlantNode()]
+    return [*nodes, PlantNode(link=link)]

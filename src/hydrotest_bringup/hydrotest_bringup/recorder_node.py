@@ -1,8 +1,11 @@
 """`hydrotest_bringup recorder`: record the graph's topics, raw, to a rosbag2 MCAP bag.
 
 Subscriptions take the serialized CDR bytes (raw=True) and the writer stores them
-unchanged. Log time is the message's own stamp (every hydrotest topic starts with
-one), i.e. simulated time in lockstep, so that two identical runs log identically.
+unchanged, except that a message from a publisher in this process (Fast DDS hands it over
+unpadded) gets the zero padding to a multiple of 4 bytes that it carries between processes,
+so that a composed graph records the same bytes as separate processes. Log time is the
+message's own stamp (every hydrotest topic starts with one), i.e. simulated time in
+lockstep, so that two identical runs log identically.
 When the plant announces RunState.COMPLETE the recorder drains (finalizes once no
 message has arrived for `drain_quiet_s`) and reports 'finalized' on /diagnostics.
 """
@@ -89,6 +92,8 @@ class RecorderNode(Node):
         self._last_arrival_ns = time.monotonic_ns()
         if self._finalized or self._error:
             return
+        if len(data) % 4:  # from this process: unpadded; pad as the wire does (zeros to 4)
+            data += bytes(-len(data) % 4)
         try:
             self._writer.write(topic, stamp_ns(data), data)
         except (OSError, BagError) as exc:  # disk full, unwritable: report, keep the graph up

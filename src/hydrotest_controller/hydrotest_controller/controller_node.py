@@ -21,7 +21,8 @@ from hydrotest_controller.gains import Gains
 from hydrotest_controller.laws import ControlLaw
 from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
-from hydrotest_ros.conversions import valve_command_msg
+from hydrotest_ros.conversions import fill_valve_command
+from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.topics import CONTROL_QOS, SETPOINT_CHUNK, TABLE_STATE, VALVE_COMMAND
@@ -35,10 +36,14 @@ PARAMS = (
 
 
 class ControllerNode(Node):
-    """TableState in, ValveCommand out, one for one."""
+    """TableState in, ValveCommand out, one for one.
 
-    def __init__(self) -> None:
+    `link` (composed mode) carries table_state and valve_command in-process (LocalLink).
+    """
+
+    def __init__(self, link: LocalLink | None = None) -> None:
         super().__init__('hydrotest_controller')
+        link = link or LocalLink()
         cfg = declare(self, PARAMS)
         try:
             case = Case[cfg['case']]
@@ -54,9 +59,10 @@ class ControllerNode(Node):
         self._chunks: dict[int, np.ndarray] = {}    # out-of-order chunks by start step
         self._pending: collections.deque[TableState] = collections.deque()
         self._null = np.zeros(self.n_act)
-        self._command_pub = self.create_publisher(ValveCommand, VALVE_COMMAND, CONTROL_QOS)
+        self._command = ValveCommand()  # reused: every field is replaced on each answer
+        self._command_pub = link.create_publisher(self, ValveCommand, VALVE_COMMAND, CONTROL_QOS)
         self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CONTROL_QOS)
-        self.create_subscription(TableState, TABLE_STATE, self._on_state, CONTROL_QOS)
+        link.create_subscription(self, TableState, TABLE_STATE, self._on_state, CONTROL_QOS)
         self.get_logger().info(f'Case {case.name} on rig {self.law.rig.name} '
                                f'(l = {self.n_act}), w_c = 2 pi {cfg["bandwidth_hz"]} rad/s')
 
@@ -100,8 +106,8 @@ class ControllerNode(Node):
             u, saturated = self._null, True
         else:
             u, saturated = out.u, out.saturated
-        self._command_pub.publish(valve_command_msg(state.step, state.header.stamp, u,
-                                                    saturated))
+        self._command_pub.publish(fill_valve_command(self._command, state.step,
+                                                     state.header.stamp, u, saturated))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -29,6 +29,7 @@ from hydrotest_ros.conversions import (
     fill_table_state,
     time_from_ns,
 )
+from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.profiling import PhaseTimer
@@ -70,10 +71,14 @@ PARAMS = (
 
 
 class PlantNode(Node):
-    """Publishes the table and actuator state, integrates on each valve command."""
+    """Publishes the table and actuator state, integrates on each valve command.
 
-    def __init__(self) -> None:
+    `link` (composed mode) carries table_state and valve_command in-process (LocalLink).
+    """
+
+    def __init__(self, link: LocalLink | None = None) -> None:
         super().__init__('hydrotest_plant')
+        link = link or LocalLink()
         self.cfg = plant_config(declare(self, PARAMS))
         self.plant = Plant(self.cfg.rig, dt=self.cfg.dt, substeps=self.cfg.substeps)
         self._warm_up()
@@ -82,6 +87,7 @@ class PlantNode(Node):
         self._u = self.plant.equilibrium_command.copy()
         self._dt_ns = round(self.cfg.dt * 1e9)
         self._total_steps: int | None = None
+        self._completion: dict[str, str] = {}
         self._state = RunState.WAITING
         self._armed = self.cfg.auto_arm
         self._saturated = self._rejected = self._watchdog_trips = 0
@@ -91,11 +97,11 @@ class PlantNode(Node):
         self._t = PhaseTimer.now()
         self._state_msg, self._actuator_msg = TableState(), ActuatorState()
         self._state_msg.header.frame_id = self.cfg.frame_id
-        self._state_pub = self.create_publisher(TableState, TABLE_STATE, CONTROL_QOS)
+        self._state_pub = link.create_publisher(self, TableState, TABLE_STATE, CONTROL_QOS)
         self._actuator_pub = self.create_publisher(ActuatorState, ACTUATOR_STATE, CONTROL_QOS)
         self._clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
-        self.create_subscription(ValveCommand, VALVE_COMMAND, self._on_command, CONTROL_QOS)
+        link.create_subscription(self, ValveCommand, VALVE_COMMAND, self._on_command, CONTROL_QOS)
         self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CONTROL_QOS)
         self.create_service(Trigger, ARM_SERVICE, self._on_arm)
         self.create_service(Trigger, STOP_SERVICE, self._on_stop)
@@ -209,6 +215,12 @@ class PlantNode(Node):
 
     def _complete(self) -> None:
         self._state = RunState.COMPLETE
+        wall = time.monotonic() - self._run_started
+        self._completion = {
+            'wall_s': f'{wall:.6f}',
+            'real_time_factor': f'{self.plant.step_index * self.cfg.dt / wall:.4f}',
+            **{f'us_per_step:{phase}': f'{us:.1f}' for phase, us in
+               self._timer.per_step_us(self.plant.step_index, total=True).items()}}
         if self._wall_timer is not None:
             self._wall_timer.cancel()
         self.get_logger().info(f'run complete: {self.plant.step_index} steps')
@@ -217,17 +229,15 @@ class PlantNode(Node):
 
     # -- diagnostics ------------------------------------------------------------------------
 
+    def _run_status(self) -> DiagnosticStatus:
+        """The run status: state, last step and, once complete, the run's own figures."""
+        return run_status(self._state, (self._total_steps or 0) - 1, 'hydrotest_plant',
+                          **self._completion)
+
     def _announce(self) -> None:
-        last = (self._total_steps or 0) - 1
-        values = {}
-        if self._state is RunState.COMPLETE:
-            wall = time.monotonic() - self._run_started
-            values = {'wall_s': f'{wall:.6f}',
-                      'real_time_factor': f'{self.plant.step_index * self.cfg.dt / wall:.4f}'}
-            values.update({f'us_per_step:{phase}': f'{us:.1f}' for phase, us in
-                           self._timer.per_step_us(self.plant.step_index, total=True).items()})
-        array = DiagnosticArray(status=[run_status(self._state, last, 'hydrotest_plant',
-                                                   **values)])
+        """Publish the run status now (it also goes out with every periodic status, so a
+        reader that missed this message still learns of the completion within a second)."""
+        array = DiagnosticArray(status=[self._run_status()])
         array.header.stamp = time_from_ns(self.plant.step_index * self._dt_ns)
         self._diag_pub.publish(array)
 
@@ -249,7 +259,7 @@ class PlantNode(Node):
                       for phase, us in self._timer.per_step_us(steps).items()})
         self._timer.reset()
         status.values = [KeyValue(key=k, value=str(v)) for k, v in pairs.items()]
-        array = DiagnosticArray(status=[status])
+        array = DiagnosticArray(status=[status, self._run_status()])
         array.header.stamp = time_from_ns(self.plant.step_index * self._dt_ns)
         self._diag_pub.publish(array)
 

@@ -87,7 +87,12 @@ def table_state_arrays(msg: TableState) -> TableStateArrays:
 def valve_command_msg(step: int, stamp: Time, command: np.ndarray,
                       saturated: bool) -> ValveCommand:
     """ValveCommand answering the TableState of `step` (its stamp copied)."""
-    msg = ValveCommand()
+    return fill_valve_command(ValveCommand(), step, stamp, command, saturated)
+
+
+def fill_valve_command(msg: ValveCommand, step: int, stamp: Time, command: np.ndarray,
+                       saturated: bool) -> ValveCommand:
+    """Write the answer to the TableState of `step` into an existing ValveCommand."""
     msg.header.stamp = stamp
     msg.step = step
     msg.command = _sequence(command)

@@ -128,6 +128,15 @@ def test_mcap_reader_validates_crcs_profile_and_provenance(tmp_path):
         assert sum(1 for _ in reader.iter_messages()) == 40
 
 
+def test_message_counts_count_every_message_once(tmp_path):
+    with BagWriter(tmp_path / 'bag', split_interval_s=1.0, clock=FakeClock(0.3)) as writer:
+        writer.add_topic('/hydrotest/table_state', TABLE_STATE)
+        for k in range(7):
+            writer.write('/hydrotest/table_state', k, encode(TABLE_STATE, _state(k)))
+        assert writer.message_counts == {'/hydrotest/table_state': 7}
+    assert writer.message_counts == {'/hydrotest/table_state': 7}  # after close, too
+
+
 def test_writer_refuses_to_overwrite_unless_told(tmp_path):
     bag = tmp_path / 'bag'
     _write(bag, 1)

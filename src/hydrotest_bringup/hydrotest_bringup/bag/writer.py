@@ -73,7 +73,8 @@ class BagWriter:
     @property
     def message_counts(self) -> dict[str, int]:
         """Messages written so far, per topic."""
-        files = [*self._finalized, self._current]
+        open_file = [self._current] if self._mcap is not None else []  # not yet finalized
+        files = [*self._finalized, *open_file]
         return {name: sum(f.counts.get(name, 0) for f in files) for name in self._topics}
 
     def add_topic(self, name: str, type_name: str, *, reliability: str = 'reliable',

@@ -1,0 +1,129 @@
+"""LocalLink: in-process delivery of chosen topics between nodes of one process (composed mode).
+
+The idea of rclcpp's intra-process communication, for rclpy: when the plant and the
+controller live in one process, the lockstep hop TableState -> ValveCommand goes as a
+Python call with the message object instead of through DDS (serialize, shared memory,
+deserialize, executor dispatch).
+"""
+from __future__ import annotations
+
+import collections
+import time
+from collections.abc import Callable, Iterable
+from typing import Any
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+
+DEFAULT_SLICE_S = 0.002
+"""Longest uninterrupted drain before the link hands control back to the executor [s]."""
+
+
+class LocalLink:
+    """Deliver the messages of `topics` between the nodes of this process by object reference.
+
+    Semantics:
+
+    - Only the topics given are linked; for every other topic (and for a LocalLink with no
+      topics, the default of a node started on its own) `create_publisher` and
+      `create_subscription` are exactly the node's own: plain DDS.
+    - A linked subscription is local only: it creates no DDS subscription, so it receives
+      what publishers of this link publish, nothing from other processes.
+    - A linked publisher publishes to DDS whenever DDS has subscribers (the recorder,
+      external tools: they get every message over DDS, the wire bytes as without the link),
+      and hands the same message object to every linked subscription of the topic. Its
+      `get_subscription_count()` counts both (start-up barriers see the same number of
+      readers as without the link).
+    - Subscribers get the published object, not a copy: they treat it as read-only, and a
+      publisher that reuses a message object refills it only after its linked subscribers
+      have consumed it (lockstep does so by construction: the next state follows the
+      command that answers the previous one).
+    - No nesting, callbacks run to completion: `publish` never calls a subscriber, it only
+      queues the delivery (and, outside a drain, arms a zero-period timer). The executor
+      then drains the queue in a loop (a trampoline), in publish order; what a callback
+      publishes joins the queue, so the lockstep ping-pong runs as a flat loop, not as
+      ever deeper recursion, and everything a callback does after its publish happens
+      before the next delivery, as over DDS. After `slice_s` of draining the drain stops
+      and re-arms the timer, so that the executor runs the other ready callbacks (DDS
+      subscriptions such as the recorder's, diagnostics timers, the monitor) in between.
+    """
+
+    def __init__(self, topics: Iterable[str] = (), *, slice_s: float = DEFAULT_SLICE_S) -> None:
+        self.topics = frozenset(topics)
+        self._slice_ns = round(slice_s * 1e9)
+        self._subscribers: dict[str, list[Callable[[Any], None]]] = {}
+        self._queue: collections.deque[tuple[Callable[[Any], None], Any]] = collections.deque()
+        self._draining = False
+        self._resume = None
+
+    def create_publisher(self, node: Node, msg_type: type, topic: str,
+                         qos: QoSProfile) -> Publisher | LinkedPublisher:
+        """`node.create_publisher`, linked if `topic` is a linked topic."""
+        publisher = node.create_publisher(msg_type, topic, qos)
+        if topic not in self.topics:
+            return publisher
+        self._ensure_resume_timer(node)
+        return LinkedPublisher(self, publisher, topic)
+
+    def create_subscription(self, node: Node, msg_type: type, topic: str,
+                            callback: Callable[[Any], None], qos: QoSProfile) -> object:
+        """`node.create_subscription`, or a local-only subscription if `topic` is linked."""
+        if topic not in self.topics:
+            return node.create_subscription(msg_type, topic, callback, qos)
+        self._ensure_resume_timer(node)
+        self._subscribers.setdefault(topic, []).append(callback)
+        return callback
+
+    def subscriber_count(self, topic: str) -> int:
+        """Linked subscriptions of `topic`."""
+        return len(self._subscribers.get(topic, ()))
+
+    def deliver(self, topic: str, msg: Any) -> None:
+        """Queue `msg` for the linked subscriptions of `topic` (the executor drains the queue)."""
+        for callback in self._subscribers.get(topic, ()):
+            self._queue.append((callback, msg))
+        if not self._draining:
+            self._resume.reset()
+
+    def _ensure_resume_timer(self, node: Node) -> None:
+        if self._resume is None:
+            # EventsExecutor has no guard conditions: a cancelled zero-period timer, reset
+            # to resume the drain, is the re-armable wake-up.
+            self._resume = node.create_timer(0.0, self._on_resume,
+                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self._resume.cancel()
+
+    def _on_resume(self) -> None:
+        self._resume.cancel()
+        self._draining = True
+        deadline = time.perf_counter_ns() + self._slice_ns
+        queue = self._queue
+        try:
+            while queue and time.perf_counter_ns() < deadline:
+                callback, msg = queue.popleft()
+                callback(msg)
+        finally:
+            self._draining = False
+            if queue:  # slice used up: let the executor run the others, then go on
+                self._resume.reset()
+
+
+class LinkedPublisher:
+    """A publisher of a linked topic: DDS when DDS has subscribers, plus the link."""
+
+    def __init__(self, link: LocalLink, publisher: Publisher, topic: str) -> None:
+        self._link = link
+        self._dds = publisher
+        self.topic_name = topic
+
+    def publish(self, msg: Any) -> None:
+        """Publish to DDS if anyone there subscribes; deliver to the linked subscriptions."""
+        if self._dds.get_subscription_count():
+            self._dds.publish(msg)
+        self._link.deliver(self.topic_name, msg)
+
+    def get_subscription_count(self) -> int:
+        """Matched DDS subscriptions plus linked subscriptions."""
+        return self._dds.get_subscription_count() + self._link.subscriber_count(self.topic_name)
