@@ -84,3 +84,4 @@ def processes(ros_env):
     procs = Processes(ros_env)
     yield procs
     procs.stop_all()
+

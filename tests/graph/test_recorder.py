@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from graph_helpers import wait_for_recorded
 from rosbags.highlevel import AnyReader
 
 sys.path.insert(0, str(Path(__file__).parent / 'nodes'))
@@ -17,23 +17,13 @@ pytestmark = pytest.mark.graph
 COUNT = 2000
 
 
-def _wait_for(predicate, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.1)
-    return False
-
-
 def test_recorder_drains_and_finalizes_a_lossless_bag(processes, tmp_path):
     bag = tmp_path / 'bag'
     recorder = processes.start('hydrotest', 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
                                '-p', f'bag_path:={bag}',
                                '-p', 'topics:=[/hydrotest/table_state, /hydrotest/valve_command]')
     processes.start_node_script('state_publisher', str(COUNT), '8')
-    metadata = bag / 'metadata.yaml'
-    assert _wait_for(lambda: metadata.exists() and 'bag_0.mcap' in metadata.read_text(), 60), \
+    assert wait_for_recorded(bag, '/hydrotest/valve_command', COUNT), \
         'recorder did not finalize after the run completed'
     processes.stop_all()
     assert recorder.returncode == 0, recorder.stderr

@@ -1,12 +1,11 @@
 """The committed reference bag: replayed into a live graph, and against the offline loop."""
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
+from graph_helpers import wait_for_recorded
 
 from hydrotest_bringup.bag.history import read_history
 from hydrotest_bringup.offline import simulate
@@ -41,22 +40,11 @@ def test_reference_bag_replays_into_live_controller_and_plant(processes, tmp_pat
     processes.start('hydrotest', 'run', 'hydrotest_bringup', 'player', '--ros-args',
                     '-p', f'bag_path:={REFERENCE_BAG}', '-p', 'mode:=setpoints',
                     '-p', 'expected_subscribers:=3')
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not _finalized(bag / 'metadata.yaml'):
-        time.sleep(0.2)
+    assert wait_for_recorded(bag, '/hydrotest/table_state', 2000)
     processes.stop_all()
     replayed, original = read_history(bag), read_history(REFERENCE_BAG)
     _assert_same_trajectory(replayed, original)
     np.testing.assert_array_equal(replayed.command, original.command)
-
-
-def _finalized(metadata: Path) -> bool:
-    """All 2000 table states are in finalized files (the recorder closes after draining)."""
-    if not metadata.exists():
-        return False
-    info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
-    return any(t['topic_metadata']['name'] == '/hydrotest/table_state'
-               and t['message_count'] == 2000 for t in info['topics_with_message_count'])
 
 
 def test_offline_loop_and_graph_give_the_same_trajectory():

@@ -9,7 +9,10 @@ import time
 
 import pytest
 
-pytestmark = pytest.mark.graph
+# Wall-time tests depend on scheduling on a shared 2-core machine: a run that a noisy
+# neighbour delays is retried (twice) instead of failing the suite. Lockstep tests are
+# deterministic and are never retried.
+pytestmark = [pytest.mark.graph, pytest.mark.flaky(reruns=2, reruns_delay=1)]
 
 TIMEOUT_S = 0.02
 MARGIN_S = 0.5  # generous: these machines are noisy

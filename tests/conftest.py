@@ -1,1 +1,0 @@
-"""Workspace-level pytest configuration (see tests/graph/conftest.py for ROS graph fixtures)."""
