@@ -15,7 +15,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from hydrotest_bringup.errors import GraphError
@@ -51,7 +51,6 @@ class GraphConfig:
     overwrite: bool = True
     layout: Layout = Layout.PROCESSES
     timeout_s: float = 600.0
-    extra_plant: dict[str, str] = field(default_factory=dict)
 
     def node_parameters(self) -> dict[tuple[str, str], dict[str, str]]:
         """ROS parameters of every node of the graph, as strings for `-p name:=value`."""
@@ -60,7 +59,7 @@ class GraphConfig:
             PLANT: {'rig': self.rig, 'dt': repr(self.dt), 'time_mode': self.time_mode,
                     'wall_rate_hz': repr(self.wall_rate_hz),
                     # table_state readers: the controller, and the recorder when recording
-                    'expected_subscribers': str(2 if recording else 1), **self.extra_plant},
+                    'expected_subscribers': str(2 if recording else 1)},
             CONTROLLER: {'rig': self.rig, 'case': self.case,
                          'bandwidth_hz': repr(self.bandwidth_hz)},
             SETPOINTS: {'signal_set': self.signal_set, 'signal': self.signal,
@@ -127,9 +126,10 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
         raise GraphError(f'bag {cfg.bag} exists (use --overwrite)')
     rclpy.init(args=_composed_arguments(cfg) if cfg.layout is Layout.COMPOSED else None)
     procs: dict = {}
+    nodes: list = []
     try:
         monitor = GraphMonitor(expect_recorder=cfg.bag is not None)
-        nodes = [monitor]
+        nodes.append(monitor)
         if cfg.layout is Layout.COMPOSED:
             nodes += _composed_nodes(cfg)
         else:
@@ -137,7 +137,7 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
         result = monitor.wait(nodes, procs, cfg.timeout_s, progress=progress)
     finally:
         stop_processes(procs)
-        for node in locals().get('nodes', []):
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
     return RunResult(result.wall_s, result.steps, result.real_time_factor, result.us_per_step,
