@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import array
-import struct
 from typing import NamedTuple
 
 import numpy as np
@@ -71,19 +70,6 @@ def _sequence(values: np.ndarray) -> array.array:
     return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
 
 
-def table_state_arrays(msg: TableState) -> TableStateArrays:
-    """Arrays from a TableState message."""
-    return TableStateArrays(
-        step=msg.step,
-        stamp_ns=ns_from_time(msg.header.stamp),
-        position=np.array(msg.position, dtype=float),
-        velocity=np.array(msg.velocity, dtype=float),
-        acceleration=np.array(msg.acceleration, dtype=float),
-        pressure=np.array(msg.pressure, dtype=float),
-        spool=np.array(msg.spool, dtype=float),
-    )
-
-
 def valve_command_msg(step: int, stamp: Time, command: np.ndarray,
                       saturated: bool) -> ValveCommand:
     """ValveCommand answering the TableState of `step` (its stamp copied)."""
@@ -115,20 +101,3 @@ def message_to_dict(msg: object) -> dict:
         else:
             out[field] = value
     return out
-
-
-def header_stamp_and_step(data: bytes) -> tuple[int, int]:
-    """(stamp [ns], step) of a serialized message that starts `std_msgs/Header header; uint64 step`.
-
-    Reads the CDR bytes directly (TableState, ActuatorState, ValveCommand, Setpoint), so
-    a node that only needs the step number does not deserialize the whole message.
-    Layout: 4-byte encapsulation (byte 1: 1 = little endian), int32 sec, uint32 nanosec,
-    uint32 length + frame_id bytes (with NUL), padding to 8 (counted after the
-    encapsulation), uint64 step.
-    """
-    order = '<' if data[1] else '>'
-    sec, nanosec, n = struct.unpack_from(order + 'iII', data, 4)
-    offset = 12 + n                # end of frame_id, counted after the encapsulation
-    offset += -offset % 8          # align the uint64
-    (step,) = struct.unpack_from(order + 'Q', data, 4 + offset)
-    return sec * 1_000_000_000 + nanosec, step
