@@ -12,3 +12,8 @@ float64[6] velocity      # z2 = d/dt position (m/s; rad/s as Bryant-angle rates,
 float64[6] acceleration  # z3 = d2/dt2 position (m/s^2; rad/s^2)
 float64[] pressure       # load pressure difference p_i = p_A - p_B per actuator (Pa), length l
 float64[] spool          # valve spool positions x_vi (m), length l; empty when not measured
+
+uint8 SUPERVISOR_ACTIVE=0   # tracking the test reference
+uint8 SUPERVISOR_HOLD=1     # a hold limit tripped: the controller ramps its reference to rest at home
+uint8 SUPERVISOR_STOPPED=2  # limit, watchdog or stop service: valves at null until re-armed
+uint8 supervisor            # the driver's supervisor state (0 for a driver without a supervisor)

@@ -1,0 +1,126 @@
+"""The hand-written CDR codec against rclpy's own serialization, byte for byte."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+
+from hydrotest_msgs.msg import ActuatorState, Setpoint, TableState, ValveCommand
+from hydrotest_ros import cdr
+from hydrotest_ros.conversions import time_from_ns
+
+RNG = np.random.default_rng(7)
+STAMP_NS = 12_345_678_901
+
+
+def _same_wire_message(ours: bytes, theirs: bytes, msg_type: type) -> None:
+    """Our bytes and rclpy's carry the same message: the same size up to the final padding
+    (we pad to 4 bytes as the wire does, rclpy's buffer ends unpadded or with Fast CDR's
+    alignment), and rclpy reads both to equal messages. (Fast CDR leaves its
+    alignment padding uninitialized, so the padding bytes themselves are not compared;
+    ours are zeros, which keeps the recorded payloads deterministic.)"""
+    assert len(ours) % 4 == 0 and len(theirs) - 8 < len(ours) < len(theirs) + 4
+    back = deserialize_message(ours, msg_type)
+    again = deserialize_message(theirs, msg_type)
+    assert back == again
+
+
+def _table_state(n: int, n_spool: int, frame_id: str, supervisor: int = 0) -> tuple:
+    values = dict(step=987654321, position=RNG.normal(size=6), velocity=RNG.normal(size=6),
+                  acceleration=RNG.normal(size=6), pressure=RNG.normal(size=n) * 1e6,
+                  spool=RNG.normal(size=n_spool) * 1e-3, supervisor=supervisor)
+    msg = TableState()
+    msg.header.stamp = time_from_ns(STAMP_NS)
+    msg.header.frame_id = frame_id
+    for name, value in values.items():
+        setattr(msg, name, value.tolist() if hasattr(value, 'tolist') else value)
+    return values, msg
+
+
+@pytest.mark.parametrize(('n', 'n_spool', 'frame_id'),
+                         [(8, 8, 'R'), (6, 6, ''), (6, 0, 'inertial_frame'), (8, 0, 'abc')])
+def test_table_state_bytes_equal_rclpy(n, n_spool, frame_id):
+    values, msg = _table_state(n, n_spool, frame_id, supervisor=2)
+    encoder = cdr.Encoder(cdr.TABLE_STATE, {'pressure': n, 'spool': n_spool}, frame_id)
+    ours = encoder.encode(STAMP_NS, **values)
+    _same_wire_message(ours, serialize_message(msg), TableState)
+    back = deserialize_message(ours, TableState)
+    assert back.step == values['step'] and back.supervisor == 2
+    assert back.header.frame_id == frame_id
+    np.testing.assert_array_equal(back.pressure, values['pressure'])
+    np.testing.assert_array_equal(back.spool, values['spool'])
+
+
+@pytest.mark.parametrize(('n', 'n_spool', 'frame_id'), [(8, 8, 'R'), (6, 0, 'frame')])
+def test_decode_reads_rclpy_bytes(n, n_spool, frame_id):
+    values, msg = _table_state(n, n_spool, frame_id, supervisor=1)
+    decoded = cdr.decode(cdr.TABLE_STATE, serialize_message(msg))
+    assert decoded.stamp_ns == STAMP_NS and decoded.frame_id == frame_id
+    for name, value in values.items():
+        np.testing.assert_array_equal(decoded[name], value)
+
+
+def test_valve_command_and_actuator_state_and_setpoint_round_trip():
+    u = RNG.normal(size=8)
+    command = ValveCommand(step=42, command=u.tolist(), saturated=True)
+    command.header.stamp = time_from_ns(STAMP_NS)
+    ours = cdr.Encoder(cdr.VALVE_COMMAND, {'command': 8}).encode(
+        STAMP_NS, step=42, command=u, saturated=True)
+    theirs = serialize_message(command)
+    _same_wire_message(ours, theirs, ValveCommand)
+    decoded = cdr.decode(cdr.VALVE_COMMAND, theirs, {'command': 8})
+    assert decoded['step'] == 42 and decoded['saturated'] is True
+    np.testing.assert_array_equal(decoded['command'], u)
+
+    arrays = {k: RNG.normal(size=6) for k in ('length', 'velocity', 'pressure_a', 'pressure_b')}
+    sensors = ActuatorState(step=3, spool=[], **{k: v.tolist() for k, v in arrays.items()})
+    sensors.header.stamp = time_from_ns(STAMP_NS)
+    ours = cdr.Encoder(cdr.ACTUATOR_STATE, {**{k: 6 for k in arrays}, 'spool': 0}).encode(
+        STAMP_NS, step=3, spool=np.zeros(0), **arrays)
+    _same_wire_message(ours, serialize_message(sensors), ActuatorState)
+
+    ref = RNG.normal(size=(4, 6))
+    setpoint = Setpoint(step=9, position=ref[0], velocity=ref[1], acceleration=ref[2],
+                        jerk=ref[3])
+    setpoint.header.stamp = time_from_ns(STAMP_NS)
+    ours = cdr.Encoder(cdr.SETPOINT, {}).encode(STAMP_NS, step=9, position=ref[0],
+                                                velocity=ref[1], acceleration=ref[2],
+                                                jerk=ref[3])
+    _same_wire_message(ours, serialize_message(setpoint), Setpoint)
+
+
+def test_encoder_reuses_its_buffer_but_returns_independent_bytes():
+    encoder = cdr.Encoder(cdr.VALVE_COMMAND, {'command': 2})
+    first = encoder.encode(1, step=1, command=[1.0, 2.0], saturated=False)
+    second = encoder.encode(2, step=2, command=[3.0, 4.0], saturated=True)
+    assert cdr.decode(cdr.VALVE_COMMAND, first)['command'].tolist() == [1.0, 2.0]
+    assert cdr.decode(cdr.VALVE_COMMAND, second)['step'] == 2
+
+
+def test_encoder_requires_every_field():
+    encoder = cdr.Encoder(cdr.VALVE_COMMAND, {'command': 2})
+    with pytest.raises(ValueError, match='missing'):
+        encoder.encode(0, step=1, command=[0.0, 0.0])
+    with pytest.raises(ValueError, match='sequence fields are'):
+        cdr.Encoder(cdr.VALVE_COMMAND, {'commands': 2})
+
+
+def test_malformed_messages_raise_message_error_with_the_step_when_known():
+    encoder = cdr.Encoder(cdr.TABLE_STATE, {'pressure': 8, 'spool': 8}, 'R')
+    data = encoder.encode(STAMP_NS, step=77, position=np.zeros(6), velocity=np.zeros(6),
+                          acceleration=np.zeros(6), pressure=np.ones(8), spool=np.zeros(8),
+                          supervisor=0)
+    with pytest.raises(cdr.MessageError, match='pressure has 8 values, expected 6') as err:
+        cdr.decode(cdr.TABLE_STATE, data, {'pressure': 6})
+    assert err.value.step == 77
+    with pytest.raises(cdr.MessageError, match='truncated') as err:
+        cdr.decode(cdr.TABLE_STATE, data[:120])
+    assert err.value.step == 77
+    with pytest.raises(cdr.MessageError, match='not little-endian CDR'):
+        cdr.decode(cdr.TABLE_STATE, b'\x00\x00\x00\x00' + data[4:])
+    with pytest.raises(cdr.MessageError, match='not little-endian CDR'):
+        cdr.decode(cdr.TABLE_STATE, b'')
+    huge = bytearray(data)
+    huge[4 + 8:4 + 12] = (10**6).to_bytes(4, 'little')  # frame_id length beyond the buffer
+    with pytest.raises(cdr.MessageError, match='frame_id length'):
+        cdr.decode(cdr.TABLE_STATE, bytes(huge))
