@@ -10,6 +10,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>hydrotest_msgs</exec_depend>
   <exec_depend>hydrotest_ros</exec_depend>
+  <exec_depend>hydrotest_model</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

@@ -35,7 +35,7 @@ def test_reference_bag_replays_into_live_controller_and_plant(processes, tmp_pat
     processes.start('hydrotest', 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
                     '-p', f'bag_path:={bag}')
     processes.start('hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
-                    '-p', 'expected_subscribers:=2')
+                    '-p', 'expected_subscribers:=2', '-p', 'auto_arm:=true')
     processes.start('hydrotest', 'run', 'hydrotest_controller', 'controller')
     processes.start('hydrotest', 'run', 'hydrotest_bringup', 'player', '--ros-args',
                     '-p', f'bag_path:={REFERENCE_BAG}', '-p', 'mode:=setpoints',

@@ -40,7 +40,7 @@ def _next_event(events: queue.Queue, name: str, timeout_s: float) -> dict:
 def test_watchdog_nulls_the_valves_when_the_controller_stops(processes):
     events = _lines(processes.start_node_script('watchdog_watch'))
     processes.start('hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
-                    '-p', 'time_mode:=wall', '-p', 'wall_rate_hz:=1000.0',
+                    '-p', 'time_mode:=wall', '-p', 'wall_rate_hz:=1000.0', '-p', 'auto_arm:=true',
                     '-p', f'command_timeout_s:={TIMEOUT_S}', '-p', 'expected_subscribers:=2')
     controller = processes.start('hydrotest', 'run', 'hydrotest_controller', 'controller')
     processes.start('hydrotest', 'run', 'hydrotest_setpoints', 'setpoints', '--ros-args',

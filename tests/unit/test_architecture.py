@@ -1,6 +1,6 @@
 """Architecture rules that the code review alone would not keep (STYLE.md, item 1).
 
-Physics, control and signal code imports neither rclpy nor message packages: the
+Physics, control, signal and supervisor code imports neither rclpy nor message packages: the
 nodes are thin wrappers around it, and the same closed loop runs offline.
 """
 from __future__ import annotations
@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[2] / 'src'
-PURE_PACKAGES = ['hydrotest_model', 'hydrotest_controller', 'hydrotest_setpoints']
+PURE_PACKAGES = ['hydrotest_model', 'hydrotest_controller', 'hydrotest_setpoints',
+                 'hydrotest_plant']
 ROS_MODULES = ('rclpy', 'rosidl', 'builtin_interfaces', 'std_msgs', 'diagnostic_msgs',
                'rosgraph_msgs', 'std_srvs', 'hydrotest_msgs', 'hydrotest_ros')
 NODE_SUFFIX = '_node.py'

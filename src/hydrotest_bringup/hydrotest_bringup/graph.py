@@ -51,6 +51,7 @@ class GraphConfig:
     overwrite: bool = True
     layout: Layout = Layout.PROCESSES
     timeout_s: float = 600.0
+    params_file: Path | None = None   # --params-file for every node (after the -p values)
 
     def node_parameters(self) -> dict[tuple[str, str], dict[str, str]]:
         """ROS parameters of every node of the graph, as strings for `-p name:=value`."""
@@ -58,11 +59,12 @@ class GraphConfig:
         params = {
             PLANT: {'rig': self.rig, 'dt': repr(self.dt), 'time_mode': self.time_mode,
                     'wall_rate_hz': repr(self.wall_rate_hz),
+                    'auto_arm': 'true',  # an unattended test run: armed once the graph is up
                     # table_state readers: the controller, and the recorder when recording
                     'expected_subscribers': str(2 if recording else 1)},
             CONTROLLER: {'rig': self.rig, 'case': self.case,
                          'bandwidth_hz': repr(self.bandwidth_hz)},
-            SETPOINTS: {'signal_set': self.signal_set, 'signal': self.signal,
+            SETPOINTS: {'signal_set': self.signal_set, 'signal': self.signal, 'rig': self.rig,
                         'dt': repr(self.dt), 'duration_s': repr(self.duration_s),
                         # setpoint_chunk readers: controller, plant (+ recorder)
                         'expected_subscribers': str(3 if recording else 2)},
@@ -72,12 +74,16 @@ class GraphConfig:
         return params
 
 
-def ros_arguments(parameters: dict[str, str], node_name: str | None = None) -> list[str]:
-    """`--ros-args -p name:=value ...` (node-qualified `-p node:name:=value` if node_name)."""
+def ros_arguments(parameters: dict[str, str], node_name: str | None = None,
+                  params_file: Path | None = None) -> list[str]:
+    """`--ros-args -p name:=value ... [--params-file F]` (node-qualified `-p node:name:=value`
+    if node_name). rcl applies the file after the -p values, so the file wins."""
     args = ['--ros-args']
     for name, value in parameters.items():
         qualified = f'{node_name}:{name}' if node_name else name
         args += ['-p', f'{qualified}:={value if value != "" else chr(39) * 2}']
+    if params_file is not None:
+        args += ['--params-file', str(params_file)]
     return args
 
 
@@ -97,7 +103,7 @@ def start_processes(cfg: GraphConfig) -> dict[tuple[str, str], subprocess.Popen]
     procs = {}
     for key, params in sorted(cfg.node_parameters().items(), key=lambda kv: kv[0] == PLANT):
         exe = find_executable(*key)
-        procs[key] = subprocess.Popen([str(exe), *ros_arguments(params)],
+        procs[key] = subprocess.Popen([str(exe), *ros_arguments(params, None, cfg.params_file)],
                                       stdin=subprocess.DEVNULL)
     return procs
 
@@ -150,6 +156,8 @@ def _composed_arguments(cfg: GraphConfig) -> list[str]:
     args = [sys.argv[0]]
     for key, params in cfg.node_parameters().items():
         args += ros_arguments(params, NODE_NAMES[key])
+    if cfg.params_file is not None:
+        args += ['--ros-args', '--params-file', str(cfg.params_file)]
     return args
 
 

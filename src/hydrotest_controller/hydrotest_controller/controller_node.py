@@ -6,32 +6,66 @@ evaluates the compiled law of the configured case with the setpoint of step k an
 publishes the ValveCommand of step k (stamp copied). A state whose setpoint has
 not arrived yet waits in order until it has; past the end of the signal the last
 sample is held. That is what lets a real valve driver replace the plant.
+
+Safety (the controller's share; the limits live in the driver's supervisor):
+- a state the driver marks HOLD is answered on a hold ramp (hydrotest_controller.hold):
+  the reference frozen where the hold began, then brought to rest at home; a STOPPED
+  state is answered with null commands, and re-arming after a stop ramps from the measured
+  state to home;
+- a setpoint chunk that is malformed or beyond the rig (hydrotest_model.envelope) is
+  rejected, and from its first step on the controller holds (freeze and ramp to rest);
+- a malformed TableState, one with non-finite values, a step that is not after the last
+  one, or a stamp going backwards is answered with null valves (when its step can be read);
+- every fault is logged (throttled) and reported on /diagnostics; the node keeps running.
+A state with step 0 after a later one starts a new run (the driver was restarted).
+The per-step messages travel as CDR bytes (hydrotest_ros.cdr).
 """
 from __future__ import annotations
 
 import collections
 import sys
+import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from hydrotest_controller.cases import Case
 from hydrotest_controller.errors import LawInputError
 from hydrotest_controller.gains import Gains
+from hydrotest_controller.hold import HoldLimitError, HoldRamp, hold_duration
 from hydrotest_controller.laws import ControlLaw
+from hydrotest_model.envelope import envelope_violations
 from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
-from hydrotest_ros.conversions import fill_valve_command
+from hydrotest_ros import cdr
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
-from hydrotest_ros.topics import CONTROL_QOS, SETPOINT_CHUNK, TABLE_STATE, VALVE_COMMAND
+from hydrotest_ros.topics import (
+    CHUNK_QOS,
+    CONTROL_QOS,
+    DIAGNOSTICS,
+    SETPOINT_CHUNK,
+    TABLE_STATE,
+    VALVE_COMMAND,
+)
 
+CONTROLLER_STATUS = 'hydrotest: controller'
+ACTIVE, HOLD, STOPPED = (TableState.SUPERVISOR_ACTIVE, TableState.SUPERVISOR_HOLD,
+                         TableState.SUPERVISOR_STOPPED)
 PARAMS = (
     Param('rig', 'nominal_l8', "the controller's own rig model: shipped name or rig file"),
     Param('case', 'II', 'control law of Table 1: I, II, III or IV (eqs. 7a-7d)'),
     Param('bandwidth_hz', 20.0, 'triple closed-loop error pole at w_c = 2 pi f [Hz]',
           0.1, 500.0),
+    Param('hold_min_duration_s', 0.5, 'shortest ramp to rest at home in a hold [s]',
+          0.01, 600.0),
+    Param('hold_max_velocity', 0.05, 'peak speed of the ramp to rest (m/s; rad/s for angles)',
+          1e-4, 10.0),
+    Param('hold_max_acceleration', 0.5, 'peak acceleration of the ramp to rest '
+          '(m/s^2; rad/s^2 for angles)', 1e-3, 1000.0),
 )
 
 
@@ -44,7 +78,7 @@ class ControllerNode(Node):
     def __init__(self, link: LocalLink | None = None) -> None:
         super().__init__('hydrotest_controller')
         link = link or LocalLink()
-        cfg = declare(self, PARAMS)
+        self.cfg = cfg = declare(self, PARAMS)
         try:
             case = Case[cfg['case']]
         except KeyError:
@@ -52,62 +86,214 @@ class ControllerNode(Node):
                              f'{[c.name for c in Case]}') from None
         gains = Gains.triple_pole(2.0 * np.pi * cfg['bandwidth_hz'])
         self.law = ControlLaw(resolve_rig(cfg['rig']), case, gains)
-        self.n_act = self.law.n_actuators
+        self.n_act = n = self.law.n_actuators
+        self._null = np.zeros(n)
+        self._home = np.asarray(self.law.rig.x1_home, dtype=float)
+        self._state_lengths = {'pressure': n}
+        self._command_out = cdr.Encoder(cdr.VALVE_COMMAND, {'command': n})
         self._warm_up()
+        self._reset_run()
         self._reference: np.ndarray | None = None   # (total_steps, 4, 6)
+        self._dt = 0.0
         self._available = 0                         # steps 0 .. _available - 1 received
+        self._hold_from: int | None = None          # first step of a rejected chunk
         self._chunks: dict[int, np.ndarray] = {}    # out-of-order chunks by start step
-        self._pending: collections.deque[TableState] = collections.deque()
-        self._null = np.zeros(self.n_act)
-        self._command = ValveCommand()  # reused: every field is replaced on each answer
+        self._answered = self._rejected_states = self._rejected_chunks = 0
+        self._last_fault = ''
+        self._last_fault_status = 0.0
         self._command_pub = link.create_publisher(self, ValveCommand, VALVE_COMMAND, CONTROL_QOS)
-        self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CONTROL_QOS)
-        link.create_subscription(self, TableState, TABLE_STATE, self._on_state, CONTROL_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
+        self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CHUNK_QOS)
+        link.create_subscription(self, TableState, TABLE_STATE, self._on_state, CONTROL_QOS,
+                                 raw=True)
+        self.create_timer(1.0, self._publish_status, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'Case {case.name} on rig {self.law.rig.name} '
-                               f'(l = {self.n_act}), w_c = 2 pi {cfg["bandwidth_hz"]} rad/s')
+                               f'(l = {n}), w_c = 2 pi {cfg["bandwidth_hz"]} rad/s')
 
     def _warm_up(self) -> None:
-        """Load the compiled law now (hundreds of ms the first time), not on the first state."""
-        zeros = np.zeros(6)
-        self.law.command_compiled(zeros, zeros, zeros, np.zeros(self.n_act), np.zeros((4, 6)))
+        """Run the hot path once now (the compiled law loads in hundreds of ms the first time,
+        and it must see the read-only arrays that decoded messages give)."""
+        z = np.zeros(6)
+        data = cdr.Encoder(cdr.TABLE_STATE, {'pressure': self.n_act, 'spool': 0}).encode(
+            0, step=0, position=z, velocity=z, acceleration=z, pressure=self._null,
+            spool=np.zeros(0), supervisor=ACTIVE)
+        state = cdr.decode(cdr.TABLE_STATE, data, self._state_lengths)
+        self.law.command_compiled(state['position'], state['velocity'], state['acceleration'],
+                                  state['pressure'], np.zeros((4, 6)))
+
+    def _reset_run(self) -> None:
+        """Forget the states of a run (start, or the driver restarted at step 0)."""
+        self._pending: collections.deque[cdr.Decoded] = collections.deque()
+        self._last_step = -1
+        self._last_stamp_ns = -1
+        self._last_supervisor = ACTIVE
+        self._hold: tuple[int, HoldRamp] | None = None   # (first step, ramp)
+
+    # -- reference ---------------------------------------------------------------------------
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
-        if self._reference is None:
-            self._reference = np.zeros((int(chunk.total_steps), 4, 6))
-        block = np.stack([np.asarray(a, dtype=float).reshape(-1, 6) for a in
-                          (chunk.position, chunk.velocity, chunk.acceleration, chunk.jerk)],
-                         axis=1)
-        self._chunks[int(chunk.start_step)] = block
-        while self._available in self._chunks:
-            block = self._chunks.pop(self._available)
-            self._reference[self._available:self._available + block.shape[0]] = block
-            self._available += block.shape[0]
-        while self._pending and self._ready(self._pending[0].step):
+        start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
+        try:
+            block = self._chunk_block(chunk, start, count, total)
+        except ValueError as exc:
+            self._rejected_chunks += 1
+            self._fault(f'rejected setpoint chunk at step {start}: {exc}; holding from there')
+            self._hold_from = start if self._hold_from is None else min(self._hold_from, start)
+            if self._reference is None:
+                self._reference = np.zeros((max(total, start + 1), 4, 6))
+                self._reference[:, 0] = self._home
+        else:
+            if self._reference is None:
+                self._reference = np.zeros((total, 4, 6))
+                self._dt = float(chunk.dt)
+            self._chunks[start] = block
+            while self._available in self._chunks:
+                block = self._chunks.pop(self._available)
+                self._reference[self._available:self._available + block.shape[0]] = block
+                self._available += block.shape[0]
+        while self._pending and self._ready(self._pending[0]['step']):
             self._answer(self._pending.popleft())
+
+    def _chunk_block(self, chunk: SetpointChunk, start: int, count: int,
+                     total: int) -> np.ndarray:
+        """The chunk as (count, 4, 6), or ValueError saying what is wrong with it."""
+        arrays = [np.asarray(a, dtype=float) for a in
+                  (chunk.position, chunk.velocity, chunk.acceleration, chunk.jerk)]
+        if any(a.shape != (6 * count,) for a in arrays):
+            raise ValueError(f'{count} samples but {[a.size for a in arrays]} values '
+                             f'(expected {6 * count} each)')
+        if count == 0 or start + count > total:
+            raise ValueError(f'samples {start}..{start + count - 1} outside the test of '
+                             f'{total} steps')
+        if self._reference is not None and (total != self._reference.shape[0]
+                                            or chunk.dt != self._dt):
+            raise ValueError(f'total_steps {total}, dt {chunk.dt} differ from the first chunk '
+                             f'({self._reference.shape[0]}, {self._dt})')
+        if not (np.isfinite(chunk.dt) and chunk.dt > 0.0):
+            raise ValueError(f'dt {chunk.dt} s must be finite and > 0')
+        block = np.stack([a.reshape(count, 6) for a in arrays], axis=1)
+        violations = envelope_violations(self.law.rig, block, start_step=start)
+        if violations:
+            raise ValueError('; '.join(str(v) for v in violations[:3]))
+        return block
 
     def _ready(self, step: int) -> bool:
         return self._reference is not None and (
-            step < self._available or self._available == self._reference.shape[0])
+            step < self._available or self._available == self._reference.shape[0]
+            or (self._hold_from is not None and step >= self._hold_from))
 
-    def _on_state(self, state: TableState) -> None:
-        if self._pending or not self._ready(state.step):
+    # -- states ------------------------------------------------------------------------------
+
+    def _on_state(self, data: bytes) -> None:
+        try:
+            state = cdr.decode(cdr.TABLE_STATE, data, self._state_lengths)
+        except cdr.MessageError as exc:
+            self._reject_state(exc.step, exc.stamp_ns, str(exc))
+            return
+        step, stamp_ns = state['step'], state.stamp_ns
+        if step == 0 and self._last_step > 0:
+            self.get_logger().warning(f'TableState step 0 after step {self._last_step}: the '
+                                      f'driver restarted, new run')
+            self._reset_run()
+        if step <= self._last_step or stamp_ns < self._last_stamp_ns:
+            self._reject_state(step, stamp_ns, f'step {step} (stamp {stamp_ns} ns) is not '
+                               f'after step {self._last_step} (stamp {self._last_stamp_ns} ns)')
+            return
+        self._last_step, self._last_stamp_ns = step, stamp_ns
+        if self._pending or not self._ready(step):
             self._pending.append(state)  # keep the order: answer when the setpoint arrives
             return
         self._answer(state)
 
-    def _answer(self, state: TableState) -> None:
-        ref = self._reference[min(state.step, self._reference.shape[0] - 1)]
+    def _reject_state(self, step: int | None, stamp_ns: int, reason: str) -> None:
+        self._rejected_states += 1
+        if step is None:
+            self._fault(f'rejected TableState: {reason}; step unknown, not answered')
+            return
+        self._fault(f'rejected TableState {step}: {reason}: valves at null')
+        self._publish_command(step, stamp_ns, self._null, False)
+
+    def _answer(self, state: cdr.Decoded) -> None:
+        step, supervisor = state['step'], state['supervisor']
+        if supervisor == STOPPED:
+            self._hold = None
+            self._last_supervisor = supervisor
+            self._publish_command(step, state.stamp_ns, self._null, False)
+            return
+        ref = self._hold_reference(state) if (
+            supervisor == HOLD or (self._hold_from is not None and step >= self._hold_from)
+        ) else self._reference[min(step, self._reference.shape[0] - 1)]
+        self._last_supervisor = supervisor
         try:
-            out = self.law.command_compiled(state.position, state.velocity,
-                                            state.acceleration, state.pressure, ref)
-        except LawInputError as exc:  # wrong length, NaN, inf: answer safely, keep running
-            self.get_logger().error(f'TableState {state.step}: {exc}: valves at null',
-                                    throttle_duration_sec=1.0)
+            out = self.law.command_compiled(state['position'], state['velocity'],
+                                            state['acceleration'], state['pressure'], ref)
+        except LawInputError as exc:  # NaN, inf: answer safely, keep running
+            self._rejected_states += 1
+            self._fault(f'TableState {step}: {exc}: valves at null')
             u, saturated = self._null, True
         else:
             u, saturated = out.u, out.saturated
-        self._command_pub.publish(fill_valve_command(self._command, state.step,
-                                                     state.header.stamp, u, saturated))
+        self._publish_command(step, state.stamp_ns, u, saturated)
+
+    def _hold_reference(self, state: cdr.Decoded) -> np.ndarray:
+        """The hold ramp's sample for this state, starting the ramp if the hold just began:
+        from the reference where it was frozen, or from the measured state after a stop."""
+        step = state['step']
+        if self._hold is None:
+            rejected = self._hold_from is not None and step >= self._hold_from
+            frozen = self._hold_from - 1 if rejected else step
+            if self._last_supervisor == ACTIVE and 0 <= frozen < self._available:
+                start = self._reference[min(frozen, self._reference.shape[0] - 1)].copy()
+            else:
+                start = np.stack([state['position'], state['velocity'],
+                                  state['acceleration'], np.zeros(6)])
+            cfg = self.cfg
+            try:
+                duration = hold_duration(start, self._home, cfg['hold_max_velocity'],
+                                         cfg['hold_max_acceleration'],
+                                         cfg['hold_min_duration_s'])
+            except HoldLimitError as exc:  # began beyond the ramp limits: the gentlest ramp
+                duration = exc.best_duration_s
+                self.get_logger().warning(f'hold from step {step}: {exc}')
+            self._hold = (step, HoldRamp(start, self._home, duration))
+            self.get_logger().warning(f'hold from step {step}: ramp to rest at home in '
+                                      f'{duration:.2f} s')
+        first, ramp = self._hold
+        return ramp.sample((step - first) * (self._dt or 1e-4))
+
+    def _publish_command(self, step: int, stamp_ns: int, u: np.ndarray,
+                         saturated: bool) -> None:
+        self._answered += 1
+        self._command_pub.publish(self._command_out.encode(
+            stamp_ns, step=step, command=u, saturated=saturated))
+
+    # -- diagnostics ------------------------------------------------------------------------
+
+    def _fault(self, text: str) -> None:
+        """Log (throttled) and report a rejected input now (at most every 0.1 s)."""
+        self._last_fault = text
+        self.get_logger().error(text, throttle_duration_sec=1.0)
+        if time.monotonic() - self._last_fault_status > 0.1:
+            self._publish_status()
+
+    def _publish_status(self) -> None:
+        self._last_fault_status = time.monotonic()
+        holding = self._hold is not None
+        faults = self._rejected_states or self._rejected_chunks
+        level = (DiagnosticStatus.ERROR if faults else DiagnosticStatus.WARN if holding
+                 else DiagnosticStatus.OK)
+        status = DiagnosticStatus(level=level, name=CONTROLLER_STATUS,
+                                  hardware_id='hydrotest_controller',
+                                  message=self._last_fault or ('hold' if holding else 'ok'))
+        pairs = {'case': self.law.case.name, 'answered': self._answered,
+                 'rejected_states': self._rejected_states,
+                 'rejected_chunks': self._rejected_chunks, 'hold': holding,
+                 'reference_steps': self._available, 'pending_states': len(self._pending),
+                 'last_step': self._last_step, 'last_fault': self._last_fault}
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in pairs.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self._diag_pub.publish(array)
 
 
 def main(args: list[str] | None = None) -> int:

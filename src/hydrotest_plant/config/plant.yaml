@@ -10,7 +10,36 @@ hydrotest_plant:
     command_timeout_s: 0.01      # s, wall-mode watchdog
     expected_subscribers: 1      # lockstep barrier: controller (+ recorder, + setpoints)
     clock_period_steps: 10       # /clock at 1 kHz of simulated time
-    auto_arm: true
+    auto_arm: false               # true: armed once the graph is up; false: call /hydrotest/arm
     valve_bandwidth_hz: 0.0      # Hz, 0: rig file
     dry_friction: -1.0           # N, < 0: rig file
     frame_id: R
+    # Supervisor limits (hydrotest_plant.supervisor): threshold in the unit shown and the
+    # action when it is crossed: off | warn | hold (freeze the test, ramp to rest) | stop
+    # (valves at null until re-armed). The command-staleness threshold is command_timeout_s.
+    limits:
+      stroke_margin: 0.01                # m, remaining stroke to an end stop (trips below)
+      stroke_margin_action: stop
+      translation: 0.08                  # m, |x, y, z| from home
+      translation_action: hold
+      rotation: 0.1                      # rad, |phi, theta, psi|
+      rotation_action: hold
+      velocity: 0.6                      # m/s
+      velocity_action: hold
+      angular_velocity: 0.6              # rad/s
+      angular_velocity_action: hold
+      acceleration: 50.0                 # m/s^2
+      acceleration_action: warn
+      angular_acceleration: 50.0         # rad/s^2
+      angular_acceleration_action: warn
+      pressure_min: 5.0e+5               # Pa, chamber pressure floor (cavitation; trips below)
+      pressure_min_action: stop
+      pressure_max: 2.2e+7               # Pa, chamber over-pressure
+      pressure_max_action: stop
+      tracking_error: 0.01               # m, against the reference
+      tracking_error_action: hold
+      angular_tracking_error: 0.02       # rad
+      angular_tracking_error_action: hold
+      saturation_time: 0.05              # s of uninterrupted valve saturation
+      saturation_time_action: hold
+      command_staleness_action: stop

@@ -8,6 +8,7 @@ import numpy as np
 
 from hydrotest_model.rig import Rig, resolve_rig
 from hydrotest_plant.errors import PlantConfigError
+from hydrotest_plant.supervisor import LIMITS, STALENESS, Limits
 
 
 class TimeMode(enum.Enum):
@@ -31,6 +32,19 @@ class PlantConfig:
     clock_period_steps: int
     auto_arm: bool
     frame_id: str
+    limits: Limits
+    lockstep_command_timeout_s: float
+
+
+def limit_values(values: dict) -> dict[str, tuple[float, str]]:
+    """{limit: (threshold, action)} from the parameters limits.<name>, limits.<name>_action;
+    the command-staleness threshold is the watchdog's command_timeout_s."""
+    out = {}
+    for i, spec in enumerate(LIMITS):
+        threshold = (values['command_timeout_s'] if i == STALENESS
+                     else values[f'limits.{spec.name}'])
+        out[spec.name] = (threshold, values[f'limits.{spec.name}_action'])
+    return out
 
 
 def plant_config(values: dict) -> PlantConfig:
@@ -41,6 +55,10 @@ def plant_config(values: dict) -> PlantConfig:
         raise PlantConfigError(f"parameter time_mode: {values['time_mode']!r} is not one of "
                                f'{[m.value for m in TimeMode]}') from None
     rig = resolve_rig(values['rig'])
+    try:
+        limits = Limits.from_values(limit_values(values))
+    except ValueError as exc:
+        raise PlantConfigError(f'parameter limits: {exc}') from None
     overrides = {key: np.full(rig.n_actuators, float(values[key]))
                  for key, unset in (('valve_bandwidth_hz', 0.0), ('dry_friction', -1.0))
                  if values[key] != unset}
@@ -51,4 +69,5 @@ def plant_config(values: dict) -> PlantConfig:
         wall_rate_hz=values['wall_rate_hz'], command_timeout_s=values['command_timeout_s'],
         expected_subscribers=values['expected_subscribers'],
         clock_period_steps=values['clock_period_steps'], auto_arm=values['auto_arm'],
-        frame_id=values['frame_id'])
+        frame_id=values['frame_id'], limits=limits,
+        lockstep_command_timeout_s=values['lockstep_command_timeout_s'])

@@ -7,6 +7,9 @@ number of table_state subscribers matched, and the test length known from the
 first SetpointChunk. At the last step the plant announces RunState.COMPLETE.
 Wall time: integrate on a steady timer, hold the newest command, and null the
 valves when no command arrived for `command_timeout_s` (watchdog).
+Every state is checked by the supervisor (hydrotest_plant.supervisor) before it goes out;
+the valves stay at null until armed and after a stop. The per-step messages travel as
+CDR bytes written and read by hydrotest_ros.cdr (no rclpy message objects on the hot path).
 """
 from __future__ import annotations
 
@@ -23,12 +26,17 @@ from std_srvs.srv import Trigger
 from hydrotest_model.plant import Plant
 from hydrotest_msgs.msg import ActuatorState, SetpointChunk, TableState, ValveCommand
 from hydrotest_plant.config import TimeMode, plant_config
-from hydrotest_ros.conversions import (
-    TableStateArrays,
-    fill_actuator_state,
-    fill_table_state,
-    time_from_ns,
+from hydrotest_plant.supervisor import (
+    DEFAULT_LIMITS,
+    LIMITS,
+    STALENESS,
+    Action,
+    Supervisor,
+    SupervisorState,
+    Trip,
 )
+from hydrotest_ros import cdr
+from hydrotest_ros.conversions import time_from_ns
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
@@ -37,6 +45,7 @@ from hydrotest_ros.run_status import RunState, run_status
 from hydrotest_ros.topics import (
     ACTUATOR_STATE,
     ARM_SERVICE,
+    CHUNK_QOS,
     CLOCK,
     CONTROL_QOS,
     DIAGNOSTICS,
@@ -57,16 +66,27 @@ PARAMS = (
     Param('substeps', 0, 'RK4 sub-steps per period; 0: from the stiffest pole', 0, 1000),
     Param('time_mode', 'lockstep', 'lockstep (simulated time) or wall (wall-clock timer)'),
     Param('wall_rate_hz', 1000.0, 'step rate in wall mode [Hz]', 1.0, 20000.0),
-    Param('command_timeout_s', 0.01, 'wall mode: a command older than this nulls the valves [s]',
-          1e-4, 10.0),
+    Param('command_timeout_s', 0.01, 'wall mode watchdog (limit command_staleness): a command '
+          'older than this stops the rig, valves at null [s]', 1e-4, 10.0),
+    Param('lockstep_command_timeout_s', 5.0, 'lockstep: no command for the current step for '
+          'this long (wall time) stops the rig and re-sends the state [s]', 0.1, 3600.0),
     Param('expected_subscribers', 1, 'lockstep barrier: table_state subscribers to wait for',
           1, 64),
     Param('clock_period_steps', 10, 'publish /clock every N steps (1 kHz at 10 kHz)', 1, 100000),
-    Param('auto_arm', True, 'arm at start (simulation); false: wait for the arm service'),
+    Param('auto_arm', False, 'arm as soon as the graph is up (unattended simulation runs); '
+          'false: nothing moves before the arm service is called'),
     Param('valve_bandwidth_hz', 0.0, 'override of the rig file f_v [Hz]; 0: rig file',
           0.0, 100000.0),
     Param('dry_friction', -1.0, 'override of the rig file F_R [N]; < 0: rig file', -1.0, 1e6),
     Param('frame_id', 'R', 'frame of the table state (inertial frame R)'),
+    *(param for i, spec in enumerate(LIMITS) for param in (
+        () if i == STALENESS else
+        (Param(f'limits.{spec.name}', DEFAULT_LIMITS[spec.name][0],
+               f'supervisor: {spec.description} [{spec.unit}]; trips '
+               f'{"below" if spec.below else "above"}', 0.0, 1e12),)) + (
+        Param(f'limits.{spec.name}_action', DEFAULT_LIMITS[spec.name][1].value,
+              f'supervisor: action of limit {spec.name}: '
+              f'{", ".join(a.value for a in Action)}'),)),
 )
 
 
@@ -81,55 +101,85 @@ class PlantNode(Node):
         link = link or LocalLink()
         self.cfg = plant_config(declare(self, PARAMS))
         self.plant = Plant(self.cfg.rig, dt=self.cfg.dt, substeps=self.cfg.substeps)
+        self.supervisor = Supervisor(self.cfg.rig, self.cfg.limits, self.cfg.dt)
         self._warm_up()
-        self.n_act = self.cfg.rig.n_actuators
-        self._null = np.zeros(self.n_act)
-        self._u = self.plant.equilibrium_command.copy()
+        self.n_act = n = self.cfg.rig.n_actuators
+        self._null = np.zeros(n)
+        self._u = self._null
         self._dt_ns = round(self.cfg.dt * 1e9)
         self._total_steps: int | None = None
+        self._reference_position = np.full((0, 6), np.nan)  # x1d by step, for tracking
+        self._reference_end = 0                           # steps 0 .. end - 1 received
         self._completion: dict[str, str] = {}
         self._state = RunState.WAITING
-        self._armed = self.cfg.auto_arm
-        self._saturated = self._rejected = self._watchdog_trips = 0
+        self._saturated = self._rejected = 0
+        self._last_saturated = False
+        self._last_command_step = -1
+        self._last_fault = ''
         self._last_command_wall = self._run_started = 0.0
         self._stats_wall, self._stats_step = time.monotonic(), 0
         self._timer = PhaseTimer(STEP_PHASES)
         self._t = PhaseTimer.now()
-        self._state_msg, self._actuator_msg = TableState(), ActuatorState()
-        self._state_msg.header.frame_id = self.cfg.frame_id
+        self._state_data = b''
+        self._state_out = cdr.Encoder(cdr.TABLE_STATE, {'pressure': n, 'spool': n},
+                                      self.cfg.frame_id)
+        self._sensors_out = cdr.Encoder(cdr.ACTUATOR_STATE, {
+            'length': n, 'velocity': n, 'pressure_a': n, 'pressure_b': n, 'spool': n},
+            self.cfg.frame_id)
+        self._command_lengths = {'command': n}
         self._state_pub = link.create_publisher(self, TableState, TABLE_STATE, CONTROL_QOS)
         self._actuator_pub = self.create_publisher(ActuatorState, ACTUATOR_STATE, CONTROL_QOS)
         self._clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
-        link.create_subscription(self, ValveCommand, VALVE_COMMAND, self._on_command, CONTROL_QOS)
-        self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CONTROL_QOS)
+        link.create_subscription(self, ValveCommand, VALVE_COMMAND, self._on_command,
+                                 CONTROL_QOS, raw=True)
+        self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CHUNK_QOS)
         self.create_service(Trigger, ARM_SERVICE, self._on_arm)
         self.create_service(Trigger, STOP_SERVICE, self._on_stop)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._barrier = self.create_timer(0.01, self._check_barrier, clock=steady)
         self._wall_timer = None
         self.create_timer(1.0, self._publish_status, clock=steady)
+        if self.cfg.time_mode is TimeMode.LOCKSTEP:
+            self.create_timer(min(1.0, self.cfg.lockstep_command_timeout_s / 2),
+                              self._check_lockstep_stall, clock=steady)
+        if self.cfg.auto_arm:
+            self.supervisor.arm()
         self.get_logger().info(
-            f'rig {self.cfg.rig.name} (l = {self.n_act}), dt = {self.cfg.dt * 1e6:.0f} us, '
-            f'{self.plant.substeps} RK4 sub-steps, {self.cfg.time_mode.value}')
+            f'rig {self.cfg.rig.name} (l = {n}), dt = {self.cfg.dt * 1e6:.0f} us, '
+            f'{self.plant.substeps} RK4 sub-steps, {self.cfg.time_mode.value}, '
+            f'{"armed" if self.cfg.auto_arm else "waiting for the arm service"}')
 
     # -- start-up and services ------------------------------------------------------------
 
     def _warm_up(self) -> None:
         """Load the compiled kernels now, not in the first control period (then start over)."""
         self.plant.step(self.plant.equilibrium_command)
-        self.plant.outputs()
+        out = self.plant.outputs()
+        self.supervisor.check(0, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
+                              np.full(6, np.nan), False)
+        self.supervisor = Supervisor(self.cfg.rig, self.cfg.limits, self.cfg.dt)
         self.plant.reset()
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
+        position = np.asarray(chunk.position, dtype=float)
+        start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
+        if (position.shape != (6 * count,) or not np.all(np.isfinite(position))
+                or start + count > total or (self._total_steps not in (None, total))):
+            self._fault(f'rejected setpoint chunk at step {start}: {count} samples, '
+                        f'{position.size} position values, total {total}')
+            return
         if self._total_steps is None:
-            self._total_steps = int(chunk.total_steps)
-            self.get_logger().info(f'test signal: {self._total_steps} steps')
+            self._total_steps = total
+            self._reference_position = np.full((total, 6), np.nan)
+            self.get_logger().info(f'test signal: {total} steps')
+        self._reference_position[start:start + count] = position.reshape(count, 6)
+        self._reference_end = max(self._reference_end, start + count)
 
     def _check_barrier(self) -> None:
         subscribers = self._state_pub.get_subscription_count()
-        if not (self._armed and self._total_steps and
-                subscribers >= self.cfg.expected_subscribers):
+        if not (self.supervisor.state is not SupervisorState.DISARMED and self._total_steps
+                and subscribers >= self.cfg.expected_subscribers):
             return
         self._barrier.cancel()
         self._state = RunState.RUNNING
@@ -144,74 +194,117 @@ class PlantNode(Node):
         self._publish_state()
 
     def _on_arm(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self._armed = True
-        response.success, response.message = True, 'armed'
+        response.message = self.supervisor.arm()
+        response.success = True
+        self._last_command_wall = time.monotonic()  # the watchdog counts from the arming
+        self.get_logger().info(f'arm: {response.message}')
+        self._publish_status()
         return response
 
     def _on_stop(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self._armed = False
-        self._u = self._null.copy()
-        response.success, response.message = True, 'stopped: valves at null'
+        self.supervisor.stop('stop service')
+        self._u = self._null
+        response.success, response.message = True, 'stopped: valves at null; arm to resume'
         self.get_logger().warning('stop requested: valves at null')
+        self._publish_status()
         return response
 
     # -- the loop ---------------------------------------------------------------------------
 
-    def _on_command(self, msg: ValveCommand) -> None:
+    def _on_command(self, data: bytes) -> None:
         if self._state is not RunState.RUNNING:
             return
         self._t = self._timer.lap('wait_for_command', self._t)
-        u = np.asarray(msg.command, dtype=np.float64)
         lockstep = self.cfg.time_mode is TimeMode.LOCKSTEP
-        if (u.shape != (self.n_act,) or not np.all(np.isfinite(u))
-                or (lockstep and msg.step != self.plant.step_index)):
+        step = self.plant.step_index
+        try:
+            msg = cdr.decode(cdr.VALVE_COMMAND, data, self._command_lengths)
+            u = msg['command']
+            if not np.all(np.isfinite(u)):
+                raise cdr.MessageError(f'non-finite values {u.tolist()}', msg['step'])
+            if lockstep and msg['step'] != step:
+                raise cdr.MessageError(f'answers step {msg["step"]}', msg['step'])
+            if not lockstep and msg['step'] <= self._last_command_step:
+                raise cdr.MessageError(f'step {msg["step"]} not after the last command\'s '
+                                       f'{self._last_command_step}', msg['step'])
+        except cdr.MessageError as exc:
             self._rejected += 1
-            self.get_logger().warning(
-                f'rejected valve command for step {msg.step} at step {self.plant.step_index} '
-                f'({u.shape[0]} values, finite: {bool(np.all(np.isfinite(u)))})',
-                throttle_duration_sec=1.0)
-            if lockstep:  # lockstep cannot wait for a good one: answer the step safely
-                u = self._null
-            else:
-                return
-        self._saturated += bool(msg.saturated)
-        self._u = u if self._armed else self._null
+            self._fault(f'rejected valve command at step {step}: {exc}')
+            if not lockstep:
+                return  # hold the last good command; the watchdog covers a silent controller
+            u, msg = self._null, None  # lockstep cannot wait for a good one: answer safely
+        if msg is not None:
+            self._last_saturated = msg['saturated']
+            self._saturated += self._last_saturated
+            self._last_command_step = msg['step']
+        self._u = self._null if self.supervisor.valves_null else u
         self._last_command_wall = time.monotonic()
         if lockstep:
             self._advance()
 
     def _wall_tick(self) -> None:
-        if time.monotonic() - self._last_command_wall > self.cfg.command_timeout_s:
-            if not np.array_equal(self._u, self._null):
-                self._watchdog_trips += 1
-                self.get_logger().error('valve command stale: valves at null (watchdog)')
-                self._u = self._null.copy()
-                self._publish_status()
-        self._advance()
+        self._advance(staleness_s=time.monotonic() - self._last_command_wall)
 
-    def _advance(self) -> None:
+    def _check_lockstep_stall(self) -> None:
+        """Lockstep with no command for the current step for too long: stop, re-send the
+        state (a restarted controller answers it) and report."""
+        waited = time.monotonic() - self._last_command_wall
+        if self._state is not RunState.RUNNING or waited < self.cfg.lockstep_command_timeout_s:
+            return
+        if not self.supervisor.valves_null:
+            self.supervisor.stop(f'no valve command for step {self.plant.step_index} in '
+                                 f'{waited:.1f} s')
+            self._fault(self.supervisor.reason)
+        self._last_command_wall = time.monotonic()
+        self._state_pub.publish(self._state_data)
+
+    def _advance(self, staleness_s: float = 0.0) -> None:
         t = self._timer.lap('command_in', self._t)
         self.plant.step(self._u)
         self._t = self._timer.lap('integrate', t)
         if self.plant.step_index >= self._total_steps:
             self._complete()
         else:
-            self._publish_state()
+            self._publish_state(staleness_s)
 
-    def _publish_state(self) -> None:
+    def _publish_state(self, staleness_s: float = 0.0) -> None:
         t = self._t
         out = self.plant.outputs()
-        stamp_ns = out.step * self._dt_ns
+        step = out.step
+        stamp_ns = step * self._dt_ns
+        trips = self.supervisor.check(
+            step, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
+            self._reference_position[min(step, self._reference_position.shape[0] - 1)],
+            self._last_saturated, staleness_s)
+        if trips:
+            self._on_trips(trips)
         t = self._timer.lap('outputs', t)
-        self._state_pub.publish(fill_table_state(self._state_msg, TableStateArrays(
-            out.step, stamp_ns, out.z1, out.z2, out.z3, out.p, out.x_v)))
+        self._state_data = self._state_out.encode(
+            stamp_ns, step=step, position=out.z1, velocity=out.z2, acceleration=out.z3,
+            pressure=out.p, spool=out.x_v, supervisor=int(self.supervisor.state))
+        self._state_pub.publish(self._state_data)
         t = self._timer.lap('publish_table_state', t)
-        self._actuator_pub.publish(fill_actuator_state(
-            self._actuator_msg, out.step, stamp_ns, out.actuator_length, out.actuator_velocity,
-            out.p_A, out.p_B, out.x_v))
-        if out.step % self.cfg.clock_period_steps == 0:
+        self._actuator_pub.publish(self._sensors_out.encode(
+            stamp_ns, step=step, length=out.actuator_length, velocity=out.actuator_velocity,
+            pressure_a=out.p_A, pressure_b=out.p_B, spool=out.x_v))
+        if step % self.cfg.clock_period_steps == 0:
             self._clock_pub.publish(ClockMsg(clock=time_from_ns(stamp_ns)))
         self._t = self._timer.lap('publish_sensors_clock', t)
+
+    def _on_trips(self, trips: list[Trip]) -> None:
+        for trip in trips:
+            log = (self.get_logger().warning if trip.action is Action.WARN
+                   else self.get_logger().error)
+            log(str(trip))
+        if self.supervisor.valves_null:
+            self._u = self._null
+        self._last_fault = str(trips[-1])
+        self._publish_status()
+
+    def _fault(self, text: str) -> None:
+        """A rejected input: log (throttled), remember for /diagnostics."""
+        self._last_fault = text
+        self.get_logger().warning(text, throttle_duration_sec=1.0)
 
     def _complete(self) -> None:
         self._state = RunState.COMPLETE
@@ -219,6 +312,7 @@ class PlantNode(Node):
         self._completion = {
             'wall_s': f'{wall:.6f}',
             'real_time_factor': f'{self.plant.step_index * self.cfg.dt / wall:.4f}',
+            'supervisor': self.supervisor.state.name.lower(),
             **{f'us_per_step:{phase}': f'{us:.1f}' for phase, us in
                self._timer.per_step_us(self.plant.step_index, total=True).items()}}
         if self._wall_timer is not None:
@@ -246,15 +340,35 @@ class PlantNode(Node):
         steps = self.plant.step_index - self._stats_step
         rate = steps / max(now - self._stats_wall, 1e-9)
         self._stats_wall, self._stats_step = now, self.plant.step_index
-        faults = self._watchdog_trips or self._rejected
-        level = DiagnosticStatus.WARN if faults else DiagnosticStatus.OK
+        supervisor = self.supervisor
+        if supervisor.state is SupervisorState.STOPPED:
+            level = DiagnosticStatus.ERROR
+        elif (supervisor.state is SupervisorState.HOLD or self._rejected or self._last_fault
+              or any(supervisor.trips.values())):
+            level = DiagnosticStatus.WARN
+        else:
+            level = DiagnosticStatus.OK
         status = DiagnosticStatus(level=level, name=PLANT_STATUS, hardware_id='hydrotest_plant',
-                                  message=self._state.value)
-        pairs = {'step': self.plant.step_index, 'total_steps': self._total_steps or 0,
+                                  message=f'{self._state.value}; supervisor '
+                                          f'{supervisor.state.name.lower()}: {supervisor.reason}')
+        step = self.plant.step_index
+        pairs = {'step': step, 'total_steps': self._total_steps or 0,
                  'dt': repr(self.cfg.dt), 'step_rate_hz': f'{rate:.1f}',
-                 'real_time_factor': f'{rate * self.cfg.dt:.3f}', 'armed': self._armed,
+                 'real_time_factor': f'{rate * self.cfg.dt:.3f}',
+                 'supervisor': supervisor.state.name.lower(),
+                 'supervisor_reason': supervisor.reason,
+                 'armed': not supervisor.valves_null,
                  'saturated_commands': self._saturated, 'rejected_commands': self._rejected,
-                 'watchdog_trips': self._watchdog_trips, 'time_mode': self.cfg.time_mode.value}
+                 'watchdog_trips': supervisor.trips['command_staleness'],
+                 'time_mode': self.cfg.time_mode.value,
+                 # lag: how far the reference runs ahead of the plant, how far the newest
+                 # command trails it (0 in lockstep: every step waits for its command)
+                 'setpoint_lead_steps': self._reference_end - step,
+                 'command_lag_steps': step - self._last_command_step - 1 if step else 0,
+                 'last_fault': self._last_fault}
+        pairs.update({f'trips:{name}': n for name, n in supervisor.trips.items() if n})
+        pairs.update({f'limit:{spec.name}': f'{value:.6g}'
+                      for spec, value in zip(LIMITS, supervisor.values, strict=True)})
         pairs.update({f'us_per_step:{phase}': f'{us:.1f}'
                       for phase, us in self._timer.per_step_us(steps).items()})
         self._timer.reset()

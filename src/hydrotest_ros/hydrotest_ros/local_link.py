@@ -36,10 +36,10 @@ class LocalLink:
       and hands the same message object to every linked subscription of the topic. Its
       `get_subscription_count()` counts both (start-up barriers see the same number of
       readers as without the link).
-    - Subscribers get the published object, not a copy: they treat it as read-only, and a
-      publisher that reuses a message object refills it only after its linked subscribers
-      have consumed it (lockstep does so by construction: the next state follows the
-      command that answers the previous one).
+    - Subscribers get the published object, not a copy. The hydrotest nodes publish the
+      serialized bytes (immutable) on the linked topics, so a held message can never be
+      overwritten by the next one; a publisher of message objects must not refill an
+      object before its linked subscribers have consumed it.
     - No nesting, callbacks run to completion: `publish` never calls a subscriber, it only
       queues the delivery (and, outside a drain, arms a zero-period timer). The executor
       then drains the queue in a loop (a trampoline), in publish order; what a callback
@@ -68,10 +68,14 @@ class LocalLink:
         return LinkedPublisher(self, publisher, topic)
 
     def create_subscription(self, node: Node, msg_type: type, topic: str,
-                            callback: Callable[[Any], None], qos: QoSProfile) -> object:
-        """`node.create_subscription`, or a local-only subscription if `topic` is linked."""
+                            callback: Callable[[Any], None], qos: QoSProfile, *,
+                            raw: bool = False) -> object:
+        """`node.create_subscription`, or a local-only subscription if `topic` is linked.
+
+        A linked subscription gets what the publisher published: serialized bytes from a
+        publisher that publishes bytes, as a `raw` DDS subscription would."""
         if topic not in self.topics:
-            return node.create_subscription(msg_type, topic, callback, qos)
+            return node.create_subscription(msg_type, topic, callback, qos, raw=raw)
         self._ensure_resume_timer(node)
         self._subscribers.setdefault(topic, []).append(callback)
         return callback

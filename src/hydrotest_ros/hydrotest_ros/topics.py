@@ -28,7 +28,17 @@ CONTROL_QOS = QoSProfile(
     depth=CONTROL_QUEUE_DEPTH,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""QoS of table_state, actuator_state, valve_command, setpoint and setpoint_chunk."""
+"""QoS of table_state, actuator_state, valve_command and setpoint."""
+
+CHUNK_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_ALL,
+    depth=CONTROL_QUEUE_DEPTH,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""QoS of setpoint_chunk: the test definition is latched (transient local), so that a
+controller or plant restarted during a run gets the whole reference again. Volatile
+readers (the recorder) match it too and get the chunks published after they joined."""
 
 TOPIC_TYPES = {
     TABLE_STATE: 'hydrotest_msgs/msg/TableState',

@@ -8,6 +8,10 @@ The per-step Setpoint stream (for recording and live plots) is paced by /clock:
 at clock time t the node publishes the Setpoints of every step up to
 t / dt + `lookahead_steps`. It stays off the control loop's critical path: no
 subscription to table_state, no message per step on the plant's hot topics.
+The chunks are latched (transient local), so a controller or plant restarted during the
+run gets the whole reference again. Before anything is published the reference is
+checked against the rig's envelope (stroke, valve speed and reach: hydrotest_model.envelope);
+a signal the rig cannot follow is a configuration error.
 """
 from __future__ import annotations
 
@@ -20,17 +24,22 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from hydrotest_model.envelope import require_within_envelope
+from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import Setpoint, SetpointChunk
+from hydrotest_ros import cdr
 from hydrotest_ros.conversions import ns_from_time, time_from_ns
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
-from hydrotest_ros.topics import CLOCK, CONTROL_QOS, SETPOINT, SETPOINT_CHUNK
+from hydrotest_ros.topics import CHUNK_QOS, CLOCK, CONTROL_QOS, SETPOINT, SETPOINT_CHUNK
 from hydrotest_setpoints.signal_set import SHIPPED_SETS, load_signal_set, signal_set_path
 from hydrotest_setpoints.signals import sample
 
 PARAMS = (
     Param('signal_set', 'standard', 'shipped signal set (standard, large) or a signal-set file'),
     Param('signal', '', "signal of the set; '': the set's default"),
+    Param('rig', 'nominal_l8', 'rig whose envelope the reference must fit: shipped name or '
+          'rig file'),
     Param('amplitude_scale', 0.0, "overrides the set's amplitude scale [1]; 0: the file's",
           0.0, 100.0),
     Param('dt', 1e-4, 'control period [s]; must equal the plant dt', 1e-6, 1e-2),
@@ -69,10 +78,11 @@ class SetpointNode(Node):
         super().__init__(node_name, **kwargs)
         self.cfg = declare(self, PARAMS)
         self.samples = reference_samples(self.cfg) if samples is None else samples
+        require_within_envelope(resolve_rig(self.cfg['rig']), self.samples)
         self._dt_ns = round(self.cfg['dt'] * 1e9)
-        self._chunk_pub = self.create_publisher(SetpointChunk, SETPOINT_CHUNK, CONTROL_QOS)
+        self._chunk_pub = self.create_publisher(SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS)
         self._setpoint_pub = self.create_publisher(Setpoint, SETPOINT, CONTROL_QOS)
-        self._setpoint = Setpoint()
+        self._setpoint_out = cdr.Encoder(cdr.SETPOINT, {})
         self._next_setpoint = 0
         if self.cfg['publish_setpoint']:
             self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
@@ -99,12 +109,12 @@ class SetpointNode(Node):
     def _on_clock(self, clock: ClockMsg) -> None:
         now_step = ns_from_time(clock.clock) // self._dt_ns
         last = min(now_step + self.cfg['lookahead_steps'], self.samples.shape[0] - 1)
-        msg = self._setpoint
+        encode = self._setpoint_out.encode
         for k in range(self._next_setpoint, last + 1):
-            msg.header.stamp = time_from_ns(k * self._dt_ns)
-            msg.step = k
-            msg.position, msg.velocity, msg.acceleration, msg.jerk = self.samples[k]
-            self._setpoint_pub.publish(msg)
+            position, velocity, acceleration, jerk = self.samples[k]
+            self._setpoint_pub.publish(encode(k * self._dt_ns, step=k, position=position,
+                                              velocity=velocity, acceleration=acceleration,
+                                              jerk=jerk))
         self._next_setpoint = max(self._next_setpoint, last + 1)
 
 
