@@ -40,6 +40,7 @@ from hydrotest_model.envelope import envelope_violations
 from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
 from hydrotest_ros import cdr
+from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
@@ -62,9 +63,9 @@ PARAMS = (
           0.1, 500.0),
     Param('hold_min_duration_s', 0.5, 'shortest ramp to rest at home in a hold [s]',
           0.01, 600.0),
-    Param('hold_max_velocity', 0.05, 'peak speed of the ramp to rest (m/s; rad/s for angles)',
+    Param('hold_max_velocity', 0.5, 'peak speed of the ramp to rest (m/s; rad/s for angles)',
           1e-4, 10.0),
-    Param('hold_max_acceleration', 0.5, 'peak acceleration of the ramp to rest '
+    Param('hold_max_acceleration', 20.0, 'peak acceleration of the ramp to rest '
           '(m/s^2; rad/s^2 for angles)', 1e-3, 1000.0),
 )
 
@@ -99,7 +100,7 @@ class ControllerNode(Node):
         self._hold_from: int | None = None          # first step of a rejected chunk
         self._chunks: dict[int, np.ndarray] = {}    # out-of-order chunks by start step
         self._answered = self._rejected_states = self._rejected_chunks = 0
-        self._last_fault = ''
+        self._faults = FaultLog(self.get_logger().error)
         self._last_fault_status = 0.0
         self._command_pub = link.create_publisher(self, ValveCommand, VALVE_COMMAND, CONTROL_QOS)
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
@@ -137,7 +138,8 @@ class ControllerNode(Node):
             block = self._chunk_block(chunk, start, count, total)
         except ValueError as exc:
             self._rejected_chunks += 1
-            self._fault(f'rejected setpoint chunk at step {start}: {exc}; holding from there')
+            self._fault('chunk', f'rejected setpoint chunk at step {start}: {exc}; holding from '
+                        f'there')
             self._hold_from = start if self._hold_from is None else min(self._hold_from, start)
             if self._reference is None:
                 self._reference = np.zeros((max(total, start + 1), 4, 6))
@@ -188,7 +190,7 @@ class ControllerNode(Node):
         try:
             state = cdr.decode(cdr.TABLE_STATE, data, self._state_lengths)
         except cdr.MessageError as exc:
-            self._reject_state(exc.step, exc.stamp_ns, str(exc))
+            self._reject_state('malformed', exc.step, exc.stamp_ns, str(exc))
             return
         step, stamp_ns = state['step'], state.stamp_ns
         if step == 0 and self._last_step > 0:
@@ -196,7 +198,7 @@ class ControllerNode(Node):
                                       f'driver restarted, new run')
             self._reset_run()
         if step <= self._last_step or stamp_ns < self._last_stamp_ns:
-            self._reject_state(step, stamp_ns, f'step {step} (stamp {stamp_ns} ns) is not '
+            self._reject_state('order', step, stamp_ns, f'step {step} (stamp {stamp_ns} ns) is not '
                                f'after step {self._last_step} (stamp {self._last_stamp_ns} ns)')
             return
         self._last_step, self._last_stamp_ns = step, stamp_ns
@@ -205,12 +207,13 @@ class ControllerNode(Node):
             return
         self._answer(state)
 
-    def _reject_state(self, step: int | None, stamp_ns: int, reason: str) -> None:
+    def _reject_state(self, kind: str, step: int | None, stamp_ns: int, reason: str) -> None:
         self._rejected_states += 1
         if step is None:
-            self._fault(f'rejected TableState: {reason}; step unknown, not answered')
+            self._fault('unreadable', f'rejected TableState: {reason}; step unknown, not '
+                        f'answered')
             return
-        self._fault(f'rejected TableState {step}: {reason}: valves at null')
+        self._fault(kind, f'rejected TableState {step}: {reason}: valves at null')
         self._publish_command(step, stamp_ns, self._null, False)
 
     def _answer(self, state: cdr.Decoded) -> None:
@@ -229,7 +232,7 @@ class ControllerNode(Node):
                                             state['acceleration'], state['pressure'], ref)
         except LawInputError as exc:  # NaN, inf: answer safely, keep running
             self._rejected_states += 1
-            self._fault(f'TableState {step}: {exc}: valves at null')
+            self._fault('non-finite', f'TableState {step}: {exc}: valves at null')
             u, saturated = self._null, True
         else:
             u, saturated = out.u, out.saturated
@@ -269,10 +272,10 @@ class ControllerNode(Node):
 
     # -- diagnostics ------------------------------------------------------------------------
 
-    def _fault(self, text: str) -> None:
-        """Log (throttled) and report a rejected input now (at most every 0.1 s)."""
-        self._last_fault = text
-        self.get_logger().error(text, throttle_duration_sec=1.0)
+    def _fault(self, kind: str, text: str) -> None:
+        """Log (per kind, at most once a second) and report a rejected input now (at most
+        every 0.1 s)."""
+        self._faults.report(kind, text)
         if time.monotonic() - self._last_fault_status > 0.1:
             self._publish_status()
 
@@ -284,12 +287,12 @@ class ControllerNode(Node):
                  else DiagnosticStatus.OK)
         status = DiagnosticStatus(level=level, name=CONTROLLER_STATUS,
                                   hardware_id='hydrotest_controller',
-                                  message=self._last_fault or ('hold' if holding else 'ok'))
+                                  message=self._faults.last_text or ('hold' if holding else 'ok'))
         pairs = {'case': self.law.case.name, 'answered': self._answered,
                  'rejected_states': self._rejected_states,
                  'rejected_chunks': self._rejected_chunks, 'hold': holding,
                  'reference_steps': self._available, 'pending_states': len(self._pending),
-                 'last_step': self._last_step, 'last_fault': self._last_fault}
+                 'last_step': self._last_step, 'last_fault': self._faults.last_text}
         status.values = [KeyValue(key=k, value=str(v)) for k, v in pairs.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()

@@ -37,6 +37,7 @@ from hydrotest_plant.supervisor import (
 )
 from hydrotest_ros import cdr
 from hydrotest_ros.conversions import time_from_ns
+from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
@@ -115,7 +116,7 @@ class PlantNode(Node):
         self._saturated = self._rejected = 0
         self._last_saturated = False
         self._last_command_step = -1
-        self._last_fault = ''
+        self._faults = FaultLog(self.get_logger().warning)
         self._last_command_wall = self._run_started = 0.0
         self._stats_wall, self._stats_step = time.monotonic(), 0
         self._timer = PhaseTimer(STEP_PHASES)
@@ -166,7 +167,7 @@ class PlantNode(Node):
         start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
         if (position.shape != (6 * count,) or not np.all(np.isfinite(position))
                 or start + count > total or (self._total_steps not in (None, total))):
-            self._fault(f'rejected setpoint chunk at step {start}: {count} samples, '
+            self._fault('chunk', f'rejected setpoint chunk at step {start}: {count} samples, '
                         f'{position.size} position values, total {total}')
             return
         if self._total_steps is None:
@@ -229,7 +230,7 @@ class PlantNode(Node):
                                        f'{self._last_command_step}', msg['step'])
         except cdr.MessageError as exc:
             self._rejected += 1
-            self._fault(f'rejected valve command at step {step}: {exc}')
+            self._fault('command', f'rejected valve command at step {step}: {exc}')
             if not lockstep:
                 return  # hold the last good command; the watchdog covers a silent controller
             u, msg = self._null, None  # lockstep cannot wait for a good one: answer safely
@@ -254,7 +255,7 @@ class PlantNode(Node):
         if not self.supervisor.valves_null:
             self.supervisor.stop(f'no valve command for step {self.plant.step_index} in '
                                  f'{waited:.1f} s')
-            self._fault(self.supervisor.reason)
+            self._fault('stall', self.supervisor.reason)
         self._last_command_wall = time.monotonic()
         self._state_pub.publish(self._state_data)
 
@@ -298,13 +299,12 @@ class PlantNode(Node):
             log(str(trip))
         if self.supervisor.valves_null:
             self._u = self._null
-        self._last_fault = str(trips[-1])
+        self._faults.last_text = str(trips[-1])
         self._publish_status()
 
-    def _fault(self, text: str) -> None:
-        """A rejected input: log (throttled), remember for /diagnostics."""
-        self._last_fault = text
-        self.get_logger().warning(text, throttle_duration_sec=1.0)
+    def _fault(self, kind: str, text: str) -> None:
+        """A rejected input: log (per kind, at most once a second), report on /diagnostics."""
+        self._faults.report(kind, text)
 
     def _complete(self) -> None:
         self._state = RunState.COMPLETE
@@ -343,7 +343,7 @@ class PlantNode(Node):
         supervisor = self.supervisor
         if supervisor.state is SupervisorState.STOPPED:
             level = DiagnosticStatus.ERROR
-        elif (supervisor.state is SupervisorState.HOLD or self._rejected or self._last_fault
+        elif (supervisor.state is SupervisorState.HOLD or self._rejected or self._faults.last_text
               or any(supervisor.trips.values())):
             level = DiagnosticStatus.WARN
         else:
@@ -365,7 +365,7 @@ class PlantNode(Node):
                  # command trails it (0 in lockstep: every step waits for its command)
                  'setpoint_lead_steps': self._reference_end - step,
                  'command_lag_steps': step - self._last_command_step - 1 if step else 0,
-                 'last_fault': self._last_fault}
+                 'last_fault': self._faults.last_text}
         pairs.update({f'trips:{name}': n for name, n in supervisor.trips.items() if n})
         pairs.update({f'limit:{spec.name}': f'{value:.6g}'
                       for spec, value in zip(LIMITS, supervisor.values, strict=True)})

@@ -1,0 +1,149 @@
+"""Test node: play the driver's side to a controller under test and inject bad input.
+
+Usage: fault_injector.py SCENARIOS_JSON. First publishes a valid reference (steps 0..999
+of a 2000-step test, the table at rest at home) and waits until the controller listens;
+then runs the scenarios in order, each one kind of input:
+
+- {"kind": "state", "step": k, ...}: a TableState of step k at rest with equilibrium
+  pressures; optional "stamp_ns", "supervisor", "set": [field, index, value] (value may
+  be "nan" or "inf"), "pressure_len": n;
+- {"kind": "raw", "step": k, "truncate": n} the serialized state of step k cut to n bytes,
+  or {"kind": "raw", "garbage": true}: bytes that are no TableState at all;
+- {"kind": "chunk", "start": s, "count": n, "set": [field, dof, value] for every sample,
+  "short": true (one value missing)}.
+
+For each scenario it prints one JSON line: the ValveCommand answering the step (if one came
+within 3 s) and the controller's status on /diagnostics after it (message, level, values).
+"""
+import json
+import math
+import sys
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import ExternalShutdownException
+
+from hydrotest_model.plant import equilibrium_pressures
+from hydrotest_model.rig import resolve_rig
+from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
+from hydrotest_ros import cdr
+from hydrotest_ros.topics import (
+    CHUNK_QOS,
+    CONTROL_QOS,
+    DIAGNOSTICS,
+    SETPOINT_CHUNK,
+    TABLE_STATE,
+    VALVE_COMMAND,
+)
+
+TOTAL_STEPS, VALID_STEPS, DT_NS = 2000, 1000, 100_000
+CONTROLLER_STATUS = 'hydrotest: controller'
+
+
+def _value(v):
+    return {'nan': math.nan, 'inf': math.inf}.get(v, v) if isinstance(v, str) else v
+
+
+def chunk_message(start: int, count: int, spec: dict) -> SetpointChunk:
+    block = np.zeros((count, 4, 6))
+    if 'set' in spec:
+        field, dof, value = spec['set']
+        block[:, ['position', 'velocity', 'acceleration', 'jerk'].index(field), dof] = \
+            _value(value)
+    msg = SetpointChunk(start_step=start, dt=DT_NS * 1e-9, count=count,
+                        total_steps=TOTAL_STEPS, last=start + count >= TOTAL_STEPS)
+    arrays = [block[:, q, :].ravel() for q in range(4)]
+    if spec.get('short'):
+        arrays[0] = arrays[0][:-1]
+    msg.position, msg.velocity, msg.acceleration, msg.jerk = arrays
+    return msg
+
+
+def main() -> None:
+    scenarios = json.loads(sys.argv[1])
+    rig = resolve_rig('nominal_l8')
+    pressure = equilibrium_pressures(rig)
+    rclpy.init()
+    node = rclpy.create_node('test_fault_injector')
+    state_pub = node.create_publisher(TableState, TABLE_STATE, CONTROL_QOS)
+    chunk_pub = node.create_publisher(SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS)
+    commands: dict[int, dict] = {}
+    statuses: list[dict] = []
+
+    def on_command(data: bytes) -> None:
+        msg = cdr.decode(cdr.VALVE_COMMAND, data)
+        commands[msg['step']] = {'command': msg['command'].tolist(),
+                                 'saturated': msg['saturated'], 'stamp_ns': msg.stamp_ns}
+
+    def on_diagnostics(array: DiagnosticArray) -> None:
+        for status in array.status:
+            if status.name == CONTROLLER_STATUS:
+                statuses.append({'message': status.message,
+                                 'level': int.from_bytes(status.level, 'little'),
+                                 'values': {kv.key: kv.value for kv in status.values}})
+
+    node.create_subscription(ValveCommand, VALVE_COMMAND, on_command, CONTROL_QOS, raw=True)
+    node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diagnostics, CONTROL_QOS)
+
+    def spin_until(done, timeout_s: float) -> bool:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if done():
+                return True
+            rclpy.spin_once(node, timeout_sec=0.02)
+        return done()
+
+    def state_bytes(spec: dict) -> bytes:
+        step = spec['step']
+        values = {'position': np.zeros(6), 'velocity': np.zeros(6),
+                  'acceleration': np.zeros(6), 'pressure': pressure.copy()}
+        if 'pressure_len' in spec:
+            values['pressure'] = np.resize(pressure, spec['pressure_len'])
+        if 'set' in spec:
+            field, index, value = spec['set']
+            values[field][index] = _value(value)
+        encoder = cdr.Encoder(cdr.TABLE_STATE, {'pressure': values['pressure'].size,
+                                                'spool': 0}, 'R')
+        return encoder.encode(spec.get('stamp_ns', step * DT_NS), step=step,
+                              spool=np.zeros(0), supervisor=spec.get('supervisor', 0), **values)
+
+    try:
+        assert spin_until(lambda: state_pub.get_subscription_count() >= 1
+                          and chunk_pub.get_subscription_count() >= 1, 60.0), 'no controller'
+        chunk_pub.publish(chunk_message(0, VALID_STEPS, {}))
+        spin_until(lambda: False, 1.0)
+        def counters(status: dict | None) -> tuple:
+            values = status['values'] if status else {}
+            return tuple(values.get(k) for k in ('answered', 'rejected_states',
+                                                 'rejected_chunks', 'hold'))
+
+        for spec in scenarios:
+            before = counters(statuses[-1] if statuses else None)
+            kind = spec['kind']
+            if kind == 'chunk':
+                chunk_pub.publish(chunk_message(spec['start'], spec['count'], spec))
+            elif kind == 'raw' and spec.get('garbage'):
+                state_pub.publish(b'\x00\x01\x00\x00' + bytes(range(7)))
+            elif kind == 'raw':
+                state_pub.publish(state_bytes(spec)[:spec['truncate']])
+            else:
+                state_pub.publish(state_bytes(spec))
+            step = spec.get('step')
+            answered = step is not None and spin_until(lambda k=step: k in commands, 3.0)
+            # a fault reports at once, anything else with the next periodic status
+            spin_until(lambda b=before: statuses and counters(statuses[-1]) != b, 2.5)
+            spin_until(lambda: False, 0.25)  # space the faults: each gets its own report
+            print(json.dumps({'name': spec['name'],
+                              'answer': commands.pop(step, None) if answered else None,
+                              'status': statuses[-1] if statuses else None}), flush=True)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
