@@ -95,6 +95,20 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bag_recover(args: argparse.Namespace) -> int:
+    """`hydrotest bag recover DIR`: rebuild a readable bag from what a crash left on disk."""
+    from hydrotest_bringup.bag.recover import describe_recovery, recover_bag
+    from hydrotest_bringup.errors import BagError
+
+    try:
+        report = recover_bag(args.dir)
+    except (BagError, OSError) as exc:
+        print(f'hydrotest bag recover: {exc}', file=sys.stderr)
+        return 2
+    print(describe_recovery(args.dir, report))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of all verbs."""
     parser = argparse.ArgumentParser(
@@ -152,6 +166,16 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument('--duration-s', type=float, default=1.0,
                        help='simulated length of each graph run [s]')
     bench.set_defaults(func=_bench)
+
+    bag = verbs.add_parser('bag', help='bag maintenance (recover)')
+    bag_verbs = bag.add_subparsers(dest='bag_verb', required=True, metavar='BAG_VERB')
+    recover = bag_verbs.add_parser(
+        'recover', help='rebuild a readable bag from what a crashed recorder left on disk',
+        description='Keep the finalized .mcap files, rebuild a cut one from its whole chunks '
+                    '(the original is kept as <name>.mcap.truncated), rewrite metadata.yaml; '
+                    'print what was recovered and what was lost.')
+    recover.add_argument('dir', metavar='DIR', help='rosbag2 bag directory')
+    recover.set_defaults(func=_bag_recover)
 
     add_study_parser(verbs)
     return parser

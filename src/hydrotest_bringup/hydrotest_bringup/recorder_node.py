@@ -8,6 +8,9 @@ message's own stamp (every hydrotest topic starts with one), i.e. simulated time
 lockstep, so that two identical runs log identically.
 When the plant announces RunState.COMPLETE the recorder drains (finalizes once no
 message has arrived for `drain_quiet_s`) and reports 'finalized' on /diagnostics.
+A write error at runtime (disk full, directory gone) stops the recording, not the node:
+it reports state 'error' with the OSError text on /diagnostics (ERROR, repeated each
+second) and keeps running; an unusable bag_path at start ends it with exit code 2.
 """
 from __future__ import annotations
 
@@ -96,10 +99,8 @@ class RecorderNode(Node):
             data += bytes(-len(data) % 4)
         try:
             self._writer.write(topic, stamp_ns(data), data)
-        except (OSError, BagError) as exc:  # disk full, unwritable: report, keep the graph up
-            self._error = f'{type(exc).__name__}: {exc}'
-            self.get_logger().error(f'recording stopped: {self._error}')
-            self._publish_status()
+        except (OSError, BagError) as exc:
+            self._fail(exc)
 
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
         found = find_run_state(array)
@@ -117,8 +118,19 @@ class RecorderNode(Node):
             if self._complete and quiet >= self._drain_quiet_ns:
                 self._finalize()
         except (OSError, BagError) as exc:
-            self._error = f'{type(exc).__name__}: {exc}'
-            self.get_logger().error(f'recording stopped: {self._error}')
+            self._fail(exc)
+
+    def _fail(self, exc: OSError | BagError) -> None:
+        """Disk full, directory gone: stop recording, report ERROR, keep the node (and graph) up.
+
+        The current file stays cut; `hydrotest bag recover` salvages its whole chunks.
+        """
+        self._error = f'{type(exc).__name__}: {exc}'
+        self._writer.abandon()
+        self.get_logger().error(f'recording stopped: {self._error}; the finalized files are '
+                                f'readable, `hydrotest bag recover {self._writer.path}` '
+                                'salvages the rest')
+        self._publish_status()
 
     def _finalize(self) -> None:
         self._writer.close()
@@ -141,9 +153,11 @@ class RecorderNode(Node):
         self._status_pub.publish(array)
 
     def destroy_node(self) -> None:
-        """SIGINT or shutdown: finalize whatever was recorded."""
-        if not self._finalized and not self._error:
+        """SIGINT or shutdown: finalize whatever was recorded (a no-op after an error)."""
+        try:
             self._writer.close()
+        except (OSError, BagError) as exc:
+            self.get_logger().error(f'finalizing the bag failed: {type(exc).__name__}: {exc}')
         super().destroy_node()
 
 

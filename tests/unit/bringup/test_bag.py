@@ -7,7 +7,6 @@ decoded by the independent rosbags library.
 """
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
@@ -107,7 +106,7 @@ def test_rosbags_decodes_exactly_what_was_written(tmp_path):
     meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
     assert meta['message_count'] == 100
-    assert meta['custom_data'] == {'case': 'II'}
+    assert meta['custom_data'] == {'case': 'II', 'hydrotest.split_interval_s': '1'}
     topic = meta['topics_with_message_count'][0]['topic_metadata']
     assert topic['type_description_hash'] == type_description_hash(TABLE_STATE)
     assert topic['offered_qos_profiles'][0]['reliability'] == 'reliable'
@@ -194,6 +193,7 @@ def test_recording_survives_sigkill_up_to_the_last_finalized_file(tmp_path):
     unfinished = bag / 'bag_10.mcap'
     assert not _has_summary(unfinished)  # no footer, no summary: readers refuse it
     assert len(_read_all(bag)['/hydrotest/table_state']) == finalized  # readable as it is
+    original = unfinished.read_bytes()
 
     report = recover_bag(bag)
     assert report.rebuilt_files == (unfinished.name,)
@@ -203,5 +203,10 @@ def test_recording_survives_sigkill_up_to_the_last_finalized_file(tmp_path):
     assert len(steps) > finalized  # complete chunks of the unfinished file were salvaged
     assert n - len(steps) < n - finalized  # lost: less than one split interval
     assert report.message_counts['/hydrotest/table_state'] == len(steps)
-    assert os.path.exists(str(unfinished) + '.truncated')
+    assert Path(str(unfinished) + '.truncated').read_bytes() == original  # kept aside
     assert _has_summary(unfinished)
+
+    rebuilt = unfinished.read_bytes()
+    again = recover_bag(bag)  # a second run changes nothing
+    assert again.rebuilt_files == () and again.message_counts == report.message_counts
+    assert unfinished.read_bytes() == rebuilt

@@ -16,6 +16,8 @@ from hydrotest_bringup.errors import BagError, BagExistsError
 LIBRARY = 'hydrotest'
 DEFAULT_SPLIT_INTERVAL_S = 1.0
 """Wall-clock interval at which the current file is finalized: a SIGKILL loses at most this."""
+SPLIT_INTERVAL_KEY = 'hydrotest.split_interval_s'
+"""metadata.yaml custom_data key of the split interval [s] (recovery reports the loss bound)."""
 
 
 class BagWriter:
@@ -33,7 +35,8 @@ class BagWriter:
     chunk_size : uncompressed MCAP chunk size [bytes]; chunks are zstd-compressed.
     overwrite : replace an existing bag directory.
     provenance : MCAP metadata records written into every file, name -> {key: value}.
-    custom_data : string pairs for metadata.yaml's custom_data.
+    custom_data : string pairs for metadata.yaml's custom_data (the writer adds
+        SPLIT_INTERVAL_KEY).
     """
 
     def __init__(self, path: str | Path, *, split_interval_s: float = DEFAULT_SPLIT_INTERVAL_S,
@@ -48,11 +51,15 @@ class BagWriter:
             if not overwrite:
                 raise BagExistsError(f'bag {self.path} exists (pass overwrite=True to replace it)')
             shutil.rmtree(self.path)
-        self.path.mkdir(parents=True)
+        try:
+            self.path.mkdir(parents=True)
+        except OSError as exc:
+            raise BagError(f'cannot create bag directory {self.path}: '
+                           f'{exc.strerror or exc}') from exc
         self._split_interval_s = split_interval_s
         self._chunk_size = chunk_size
         self._provenance = dict(provenance or {})
-        self._custom_data = dict(custom_data or {})
+        self._custom_data = {**(custom_data or {}), SPLIT_INTERVAL_KEY: f'{split_interval_s:g}'}
         self._clock = clock
         self._topics: dict[str, TopicInfo] = {}
         self._finalized: list[FileInfo] = []
@@ -119,6 +126,19 @@ class BagWriter:
         """Finalize the last file and metadata.yaml. Idempotent."""
         if self._mcap is not None:
             self._close_file()
+
+    def abandon(self) -> None:
+        """Stop after a write error (disk full): close the current file as it is, unfinished.
+
+        The file is left cut, as by a crash (`recover_bag` salvages its whole chunks);
+        the error of a last attempt to flush it is ignored. The writer is closed after this.
+        """
+        if self._stream is not None:
+            try:
+                self._stream.close()
+            except OSError:
+                pass  # the same error again: the file stays cut where the disk stopped it
+        self._mcap = self._stream = None
 
     def _open_file(self) -> None:
         self._current = FileInfo(f'{self.path.name}_{len(self._finalized)}.mcap')
