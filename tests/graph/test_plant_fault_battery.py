@@ -1,0 +1,228 @@
+"""Plant-side fault battery (issue 6): bad valve commands into the live plant process.
+
+tests/graph/nodes/command_injector.py plays the controller to `hydrotest_plant plant` in
+lockstep over a 60-step run at rest: a good command (0.2..1 V, different per valve and
+step) for every state except the steps of FAULTS, each answered with one kind of bad
+command, spaced so that each gets its own status and log line. In lockstep the plant
+cannot wait for a good answer: it rejects the bad one, counts it, reports it and
+integrates that step itself with null valves (0 V).
+
+The strong check replays the run offline: hydrotest_model.plant.Plant on the plant's rig,
+dt and sub-steps from the gravity equilibrium (where the node starts: PlantNode._warm_up
+resets the plant), with the good commands and zeros at exactly the steps expected null.
+The published states must equal the replay bit for bit: both run the same compiled kernel
+on the same float64 inputs (the commands cross DDS as raw float64, the states come back
+as float64 and JSON keeps them exactly), so there is nothing to round; a tolerance would
+only hide a command applied one step late or a null applied where it should not be.
+
+A duplicated good command (the same answer sent twice at step 50) is not a one-step
+fault: the plant takes the second copy as the answer to step 51 ("answers step 50"),
+nulls that step, and from then on every answer arrives one step late and is rejected, so
+the rest of the run goes open loop at null valves (see test_a_duplicated_command_...).
+"""
+from __future__ import annotations
+
+import json
+import re
+import signal
+import time
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.graph
+
+TOTAL_STEPS = 60
+DUPLICATE_STEP = 50
+FAULTS = {
+    10: {'kind': 'nan', 'index': 2},
+    15: {'kind': 'inf', 'index': 5},
+    20: {'kind': 'short'},                            # 7 values for l = 8
+    25: {'kind': 'wrong_step', 'offset': 1},          # answers step 26
+    30: {'kind': 'wrong_step', 'offset': -1},         # answers step 29
+    35: {'kind': 'truncated', 'bytes': 60},           # cut inside the command values
+    38: {'kind': 'truncated', 'bytes': 20},           # cut inside the step
+    40: {'kind': 'garbage'},                          # random bytes, no CDR header
+    43: {'kind': 'garbage_cdr'},                      # CDR header, frame_id length too big
+    DUPLICATE_STEP: {'kind': 'duplicate'},            # the good command, twice
+}
+CASCADE = range(DUPLICATE_STEP + 1, TOTAL_STEPS)
+"""Steps after the duplicate: every answer is rejected as one step late."""
+NULL_STEPS = sorted(set(FAULTS) - {DUPLICATE_STEP} | set(CASCADE))
+"""Steps the plant integrates with null valves (the duplicate's own step 50 is good)."""
+FAULT_TEXT = {  # what the plant's last_fault and log say about each fault
+    10: ('at step 10: non-finite values [', 'nan'),
+    15: ('at step 15: non-finite values [', 'inf'),
+    20: ('at step 20: ', 'command has 7 values, expected 8'),
+    25: ('at step 25: answers step 26',),
+    30: ('at step 30: answers step 29',),
+    35: ('at step 35: ', 'truncated in command (60 bytes)'),
+    38: ('at step 38: ', 'truncated in step (20 bytes)'),
+    40: ('at step 40: ', 'not little-endian CDR (40 bytes'),
+    43: ('at step 43: ', 'frame_id length 4294967040 exceeds the 20-byte message'),
+    DUPLICATE_STEP: ('at step 51: answers step 50',),
+}
+FIELDS = ('position', 'velocity', 'acceleration', 'pressure', 'spool')
+WARN = 1  # DiagnosticStatus.WARN
+
+
+@pytest.fixture(scope='module')
+def plant_battery(module_ros_env):
+    """One plant run against the injector: (injector result, plant alive, plant exit code,
+    plant stderr, wall time of the battery [s])."""
+    from conftest import Processes
+
+    processes = Processes(module_ros_env)
+    started = time.monotonic()
+    try:
+        plant = processes.start(
+            'hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
+            '-p', 'auto_arm:=true', '-p', 'expected_subscribers:=1',
+            # the injector pauses ~1 s after each fault; keep the stall watchdog out of it
+            '-p', 'lockstep_command_timeout_s:=60.0')
+        injector = processes.start_node_script('command_injector', json.dumps(
+            {'total_steps': TOTAL_STEPS, 'faults': FAULTS}))
+        out, err = injector.communicate(timeout=240)
+        assert injector.returncode == 0, err[-3000:]
+        alive = plant.poll() is None
+        plant.send_signal(signal.SIGINT)
+        _, log = plant.communicate(timeout=30)
+    finally:
+        processes.stop_all()
+    result = json.loads(out)
+    assert result['error'] is None, (result['error'], log[-3000:])
+    return result, alive, plant.returncode, log, time.monotonic() - started
+
+
+def _states(plant_battery) -> dict[int, dict]:
+    return {s['step']: s for s in plant_battery[0]['states']}
+
+
+def _applied_commands(result: dict, null_steps) -> np.ndarray:
+    """The valve input of every step: zeros at null_steps, else the good command of the
+    step (what the injector sent for it, or would have sent had it not faulted)."""
+    good = {s['state_step']: s['good_command'] for s in result['sent']}
+    assert all(s['command'] == s['good_command'] for s in result['sent']
+               if s['kind'] in ('good', 'duplicate'))
+    return np.array([np.zeros(8) if k in null_steps else good[k] for k in range(TOTAL_STEPS)])
+
+
+def _replay(log: str, dt: float, applied: np.ndarray) -> list[dict]:
+    """The states offline, on the rig and sub-steps the plant announced in its log."""
+    from hydrotest_model.plant import Plant
+    from hydrotest_model.rig import resolve_rig
+
+    match = re.search(r'rig (\S+) \(l = (\d+)\), dt = \d+ us, (\d+) RK4 sub-steps', log)
+    assert match, log[:2000]
+    rig = resolve_rig(match[1])
+    assert rig.n_actuators == int(match[2]) == applied.shape[1]
+    plant = Plant(rig, dt=dt, substeps=int(match[3]))  # starts at the gravity equilibrium
+    states = []
+    for u in applied:
+        out = plant.outputs()
+        states.append({'step': out.step, 'position': out.z1, 'velocity': out.z2,
+                       'acceleration': out.z3, 'pressure': out.p, 'spool': out.x_v})
+        plant.step(u)
+    return states
+
+
+def _mismatches(published: dict[int, dict], offline: list[dict]) -> list[str]:
+    bad = []
+    for ref in offline:
+        got = published[ref['step']]
+        for field in FIELDS:
+            if not np.array_equal(np.asarray(got[field]), ref[field]):
+                diff = np.max(np.abs(np.asarray(got[field]) - ref[field]))
+                bad.append(f'step {ref["step"]} {field}: max |diff| {diff:.3g}')
+    return bad
+
+
+def _dt(result: dict) -> float:
+    return float(result['final_status']['values']['dt'])
+
+
+def test_the_plant_survives_and_completes_the_run(plant_battery):
+    result, alive, returncode, log, wall_s = plant_battery
+    print(f'battery wall time {wall_s:.1f} s')
+    assert alive, 'the plant died during the fault battery'
+    assert returncode == 0, log[-3000:]          # SIGINT ends it normally
+    assert 'Traceback' not in log
+    run = result['run']
+    assert run['state'] == 'complete' and run['last_step'] == str(TOTAL_STEPS - 1), run
+    assert run['supervisor'] == 'active'
+    assert f'run complete: {TOTAL_STEPS} steps' in log
+    steps = [s['step'] for s in result['states']]
+    assert steps == list(range(TOTAL_STEPS)), steps  # each state once, none after the end
+    assert all(s['stamp_ns'] == s['step'] * 100_000 for s in result['states'])
+    # the supervisor never intervened: the valve inputs are the commands or null, nothing else
+    assert {s['supervisor'] for s in result['states']} == {0}
+
+
+@pytest.mark.parametrize('step', sorted(FAULTS))
+def test_each_bad_command_is_counted_named_and_logged(plant_battery, step):
+    result, _, _, log, _ = plant_battery
+    status = result['fault_status'][str(step)]
+    values = status['values']
+    assert values['rejected_commands'] == str(sorted(FAULTS).index(step) + 1), values
+    for text in FAULT_TEXT[step]:
+        assert text in values['last_fault'], values['last_fault']
+    assert status['level'] == WARN, status       # a rejected command warns; ERROR is a stop
+    assert values['supervisor'] == 'active'
+    line = next((line for line in log.splitlines()
+                 if f'rejected valve command {FAULT_TEXT[step][0]}' in line), None)
+    assert line is not None and '[WARN]' in line, f'no log line for step {step}'
+    assert all(text in line for text in FAULT_TEXT[step]), line
+
+
+def test_published_states_are_the_offline_replay_with_null_at_exactly_the_bad_steps(
+        plant_battery):
+    result, _, _, log, _ = plant_battery
+    offline = _replay(log, _dt(result), _applied_commands(result, NULL_STEPS))
+    assert _mismatches(_states(plant_battery), offline) == []
+
+
+@pytest.mark.parametrize('step', [k for k in NULL_STEPS if k < TOTAL_STEPS - 1])
+def test_the_replay_tells_a_null_step_from_a_good_one(plant_battery, step):
+    """Control of the replay check: had step k got its good command, state k + 1 would
+    differ, so the exact match above pins the null valves to exactly these steps. (The
+    input of the last step, 59, shows in no state: the plant completes after integrating
+    it and publishes no state 60.)"""
+    result, _, _, log, _ = plant_battery
+    applied = _applied_commands(result, set(NULL_STEPS) - {step})
+    offline = _replay(log, _dt(result), applied)
+    bad = _mismatches(_states(plant_battery), offline)
+    assert bad and bad[0].startswith(f'step {step + 1} '), bad[:3]
+
+
+def test_a_duplicated_command_desynchronizes_the_lockstep(plant_battery):
+    """What the plant does today: the second copy of step 50's answer is consumed as the
+    answer to step 51, and every later answer (step k, arriving when the plant waits at
+    k + 1) is rejected: steps 51..59 all run at null valves although each state was
+    answered correctly once. Only the first two of those rejections are logged (one
+    command-fault line per second); the counter has them all."""
+    result, _, _, log, _ = plant_battery
+    final = result['final_status']['values']
+    assert final['step'] == str(TOTAL_STEPS)
+    assert final['rejected_commands'] == str(len(FAULTS) - 1 + len(CASCADE)), final
+    assert final['last_fault'] == (f'rejected valve command at step {TOTAL_STEPS - 1}: '
+                                   f'answers step {TOTAL_STEPS - 2}')
+    assert final['command_lag_steps'] == str(TOTAL_STEPS - DUPLICATE_STEP - 1)
+    assert result['final_status']['level'] == WARN
+    logged = [int(m) for m in re.findall(r'rejected valve command at step (\d+): answers step',
+                                         log)]
+    assert [k for k in logged if k > DUPLICATE_STEP] == [DUPLICATE_STEP + 1,
+                                                         DUPLICATE_STEP + 2], logged
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    'plant_node bug: a command for a step already answered (a duplicate or late copy) is '
+    'used up as the answer to the current step, so one duplicate nulls the valves for the '
+    'rest of the run'))
+def test_a_duplicated_command_costs_no_later_step(plant_battery):
+    """Wanted: a stale copy (step < the plant's step) is dropped and reported, and the
+    plant goes on waiting for the answer to its current step, so the answers to states
+    51..59 are applied."""
+    result, _, _, log, _ = plant_battery
+    null_steps = set(NULL_STEPS) - set(CASCADE)
+    offline = _replay(log, _dt(result), _applied_commands(result, null_steps))
+    assert _mismatches(_states(plant_battery), offline) == []
