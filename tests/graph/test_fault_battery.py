@@ -34,6 +34,9 @@ CONTROLLER_SCENARIOS = [
     {'name': 'good_9', 'kind': 'state', 'step': 9},
     {'name': 'stopped', 'kind': 'state', 'step': 10, 'supervisor': 2},
     {'name': 'hold', 'kind': 'state', 'step': 11, 'supervisor': 1},
+    {'name': 'stopped_again', 'kind': 'state', 'step': 12, 'supervisor': 2},
+    {'name': 'rearmed_nan', 'kind': 'state', 'step': 13, 'supervisor': 1,
+     'set': ['velocity', 2, 'nan']},
     {'name': 'chunk_nan', 'kind': 'chunk', 'start': 1500, 'count': 100,
      'set': ['velocity', 1, 'nan']},
     {'name': 'chunk_short', 'kind': 'chunk', 'start': 1400, 'count': 100, 'short': True},
@@ -100,6 +103,7 @@ def test_good_states_get_a_command(controller_battery, name):
     ('repeated_step', 'is not after step 7'),
     ('older_step', 'step 3'),
     ('stamp_backwards', 'stamp 100 ns'),
+    ('rearmed_nan', 'must be finite'),   # a hold ramp from a measured state with a NaN
 ])
 def test_bad_states_are_answered_with_null_valves_and_reported(controller_battery, name, text):
     results = controller_battery[0]

@@ -63,7 +63,9 @@ class GraphConfig:
                     # table_state readers: the controller, and the recorder when recording
                     'expected_subscribers': str(2 if recording else 1)},
             CONTROLLER: {'rig': self.rig, 'case': self.case,
-                         'bandwidth_hz': repr(self.bandwidth_hz)},
+                         'bandwidth_hz': repr(self.bandwidth_hz),
+                         # valve_command readers: the plant (+ recorder)
+                         'expected_subscribers': str(2 if recording else 1)},
             SETPOINTS: {'signal_set': self.signal_set, 'signal': self.signal, 'rig': self.rig,
                         'dt': repr(self.dt), 'duration_s': repr(self.duration_s),
                         # setpoint_chunk readers: controller, plant (+ recorder)

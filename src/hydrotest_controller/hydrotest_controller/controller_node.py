@@ -9,7 +9,7 @@ sample is held. That is what lets a real valve driver replace the plant.
 
 Safety (the controller's share; the limits live in the driver's supervisor):
 - a state the driver marks HOLD is answered on a hold ramp (hydrotest_controller.hold):
-  the reference frozen where the hold began, then brought to rest at home; a STOPPED
+  the reference frozen where the hold began, braked, then brought to rest at home; a STOPPED
   state is answered with null commands, and re-arming after a stop ramps from the measured
   state to home;
 - a setpoint chunk that is malformed or beyond the rig (hydrotest_model.envelope) is
@@ -34,7 +34,7 @@ from rclpy.node import Node
 from hydrotest_controller.cases import Case
 from hydrotest_controller.errors import LawInputError
 from hydrotest_controller.gains import Gains
-from hydrotest_controller.hold import HoldLimitError, HoldRamp, hold_duration
+from hydrotest_controller.hold import HoldError, HoldTrajectory
 from hydrotest_controller.laws import ControlLaw
 from hydrotest_model.envelope import envelope_violations
 from hydrotest_model.rig import resolve_rig
@@ -61,7 +61,11 @@ PARAMS = (
     Param('case', 'II', 'control law of Table 1: I, II, III or IV (eqs. 7a-7d)'),
     Param('bandwidth_hz', 20.0, 'triple closed-loop error pole at w_c = 2 pi f [Hz]',
           0.1, 500.0),
-    Param('hold_min_duration_s', 0.5, 'shortest ramp to rest at home in a hold [s]',
+    Param('expected_subscribers', 1, 'valve_command readers (plant, recorder) to wait for '
+          'before the first answer; states wait in order until then', 1, 64),
+    Param('hold_brake_s', 0.02, 'hold: time to bring the reference acceleration and jerk to '
+          'zero before the ramp to rest [s]', 1e-3, 10.0),
+    Param('hold_min_duration_s', 0.2, 'shortest ramp to rest at home in a hold [s]',
           0.01, 600.0),
     Param('hold_max_velocity', 0.5, 'peak speed of the ramp to rest (m/s; rad/s for angles)',
           1e-4, 10.0),
@@ -107,7 +111,10 @@ class ControllerNode(Node):
         self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CHUNK_QOS)
         link.create_subscription(self, TableState, TABLE_STATE, self._on_state, CONTROL_QOS,
                                  raw=True)
-        self.create_timer(1.0, self._publish_status, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._readers_matched = False
+        self._discovery = self.create_timer(0.01, self._check_readers, clock=steady)
+        self.create_timer(1.0, self._publish_status, clock=steady)
         self.get_logger().info(f'Case {case.name} on rig {self.law.rig.name} '
                                f'(l = {n}), w_c = 2 pi {cfg["bandwidth_hz"]} rad/s')
 
@@ -128,7 +135,7 @@ class ControllerNode(Node):
         self._last_step = -1
         self._last_stamp_ns = -1
         self._last_supervisor = ACTIVE
-        self._hold: tuple[int, HoldRamp] | None = None   # (first step, ramp)
+        self._hold: tuple[int, HoldTrajectory] | None = None   # (first step, hold)
 
     # -- reference ---------------------------------------------------------------------------
 
@@ -179,8 +186,18 @@ class ControllerNode(Node):
             raise ValueError('; '.join(str(v) for v in violations[:3]))
         return block
 
+    def _check_readers(self) -> None:
+        """Until every expected reader of valve_command is matched, states wait (so that a
+        recorder started with the graph records the first command too)."""
+        if self._command_pub.get_subscription_count() < self.cfg['expected_subscribers']:
+            return
+        self._discovery.cancel()
+        self._readers_matched = True
+        while self._pending and self._ready(self._pending[0]['step']):
+            self._answer(self._pending.popleft())
+
     def _ready(self, step: int) -> bool:
-        return self._reference is not None and (
+        return self._readers_matched and self._reference is not None and (
             step < self._available or self._available == self._reference.shape[0]
             or (self._hold_from is not None and step >= self._hold_from))
 
@@ -223,19 +240,19 @@ class ControllerNode(Node):
             self._last_supervisor = supervisor
             self._publish_command(step, state.stamp_ns, self._null, False)
             return
-        ref = self._hold_reference(state) if (
-            supervisor == HOLD or (self._hold_from is not None and step >= self._hold_from)
-        ) else self._reference[min(step, self._reference.shape[0] - 1)]
-        self._last_supervisor = supervisor
+        holding = supervisor == HOLD or (self._hold_from is not None and step >= self._hold_from)
         try:
+            ref = (self._hold_reference(state) if holding
+                   else self._reference[min(step, self._reference.shape[0] - 1)])
             out = self.law.command_compiled(state['position'], state['velocity'],
                                             state['acceleration'], state['pressure'], ref)
-        except LawInputError as exc:  # NaN, inf: answer safely, keep running
+        except (LawInputError, HoldError) as exc:  # NaN, inf: answer safely, keep running
             self._rejected_states += 1
             self._fault('non-finite', f'TableState {step}: {exc}: valves at null')
             u, saturated = self._null, True
         else:
             u, saturated = out.u, out.saturated
+        self._last_supervisor = supervisor
         self._publish_command(step, state.stamp_ns, u, saturated)
 
     def _hold_reference(self, state: cdr.Decoded) -> np.ndarray:
@@ -251,16 +268,13 @@ class ControllerNode(Node):
                 start = np.stack([state['position'], state['velocity'],
                                   state['acceleration'], np.zeros(6)])
             cfg = self.cfg
-            try:
-                duration = hold_duration(start, self._home, cfg['hold_max_velocity'],
-                                         cfg['hold_max_acceleration'],
-                                         cfg['hold_min_duration_s'])
-            except HoldLimitError as exc:  # began beyond the ramp limits: the gentlest ramp
-                duration = exc.best_duration_s
-                self.get_logger().warning(f'hold from step {step}: {exc}')
-            self._hold = (step, HoldRamp(start, self._home, duration))
-            self.get_logger().warning(f'hold from step {step}: ramp to rest at home in '
-                                      f'{duration:.2f} s')
+            hold = HoldTrajectory(start, self._home, cfg['hold_brake_s'],
+                                  cfg['hold_max_velocity'], cfg['hold_max_acceleration'],
+                                  cfg['hold_min_duration_s'])
+            self._hold = (step, hold)
+            self.get_logger().warning(
+                f'hold from step {step}: brake, then ramp to rest at home in '
+                f'{hold.duration_s:.2f} s' + (f' ({hold.limited})' if hold.limited else ''))
         first, ramp = self._hold
         return ramp.sample((step - first) * (self._dt or 1e-4))
 

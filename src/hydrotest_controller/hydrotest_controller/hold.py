@@ -30,8 +30,6 @@ import math
 
 import numpy as np
 
-from hydrotest_model.rig import Rig
-
 DURATION_STEPS_PER_OCTAVE = 16   # hold_duration tries T = t_min 2^(k/16), k = 0, 1, ...
 PEAK_GRID_POINTS = 2049          # tau grid on which hold_duration bounds the peaks
 MAX_HOLD_S = 60.0                # default longest hold hold_duration considers [s]
@@ -76,7 +74,7 @@ class HoldRamp:
         [m/s, rad/s], acceleration [m/s^2, rad/s^2], jerk [m/s^3, rad/s^3]; columns
         x, y, z, phi, theta, psi (Bryant angles and their time derivatives).
     target : (6,) array
-        Pose to come to rest at [m, rad] (the rig's home pose x1_home: :func:`home_hold`).
+        Pose to come to rest at [m, rad] (the rig's home pose x1_home).
     duration_s : float
         T [s], > 0 (see :func:`hold_duration`).
 
@@ -187,14 +185,66 @@ def hold_duration(start: np.ndarray, target: np.ndarray, v_max: float | np.ndarr
                          f'the limit')
 
 
-def home_hold(rig: Rig, start: np.ndarray, v_max: float | np.ndarray,
-              a_max: float | np.ndarray, t_min: float) -> HoldRamp:
-    """The hold of the supervisor: ramp from ``start`` to rest at ``rig.x1_home``.
+class HoldTrajectory:
+    """The supervisor's hold: brake, then ramp to rest at ``target``.
 
-    The duration is :func:`hold_duration` with these limits (same arguments).
+    A hold can begin in the middle of a burst, with a jerk of hundreds of m/s^3. Carried
+    over a ramp of T ~ 1 s, that jerk alone contributes j0 T^3 H_3 (~0.1 m) to the
+    position, so the reference is first braked over a short ``brake_s`` (T_b): per DOF the
+    acceleration follows the cubic Hermite from (a0, j0) to (0, 0),
+
+        a(t) = a0 h00(tau) + j0 T_b h10(tau),  tau = t / T_b,
+        h00 = 2 tau^3 - 3 tau^2 + 1,  h10 = tau^3 - 2 tau^2 + tau,
+
+    with velocity and position its integrals from (v0, p0); it ends at
+    v1 = v0 + T_b (a0 / 2 + j0 T_b / 12), p1 = p0 + v0 T_b + T_b^2 (0.35 a0 + 0.05 j0 T_b),
+    at rest in acceleration and jerk. Then :class:`HoldRamp` from (p1, v1, 0, 0) to the
+    target, with the duration of :func:`hold_duration` for (v_max, a_max, t_min), or the
+    gentlest one if none keeps the limits (``limited`` then holds the HoldLimitError).
+    C3 at the junction: a = j = 0 on both sides.
     """
-    duration = hold_duration(start, rig.x1_home, v_max, a_max, t_min)
-    return HoldRamp(start, rig.x1_home, duration)
+
+    def __init__(self, start: np.ndarray, target: np.ndarray, brake_s: float,
+                 v_max: float | np.ndarray, a_max: float | np.ndarray, t_min: float) -> None:
+        self.start = _checked(start, (4, 6), 'start')
+        if not (math.isfinite(brake_s) and brake_s > 0.0):
+            raise HoldError(f'brake_s must be a finite number > 0 [s], got {brake_s!r}')
+        self.brake_s = float(brake_s)
+        braked = np.zeros((4, 6))
+        braked[:2] = self._brake(np.array([self.brake_s]))[0, :2]
+        self.limited: HoldLimitError | None = None
+        try:
+            duration = hold_duration(braked, target, v_max, a_max, t_min)
+        except HoldLimitError as exc:
+            duration, self.limited = exc.best_duration_s, exc
+        self.ramp = HoldRamp(braked, target, duration)
+
+    @property
+    def duration_s(self) -> float:
+        """Brake plus ramp [s]: at rest at the target from then on."""
+        return self.brake_s + self.ramp.duration_s
+
+    def sample(self, t: float) -> np.ndarray:
+        """The reference at time t [s] since the hold began, (4, 6)."""
+        if t < self.brake_s:
+            return self._brake(np.array([t]))[0]
+        return self.ramp.sample(t - self.brake_s)
+
+    def _brake(self, t: np.ndarray) -> np.ndarray:
+        """The braking segment at times t in [0, brake_s], (n, 4, 6)."""
+        T = self.brake_s
+        tau = (t / T)[:, None]
+        p0, v0, a0, j0 = self.start
+        jT = j0 * T
+        out = np.empty((t.size, 4, 6))
+        out[:, 0] = p0 + v0 * t[:, None] + T**2 * (
+            a0 * (tau**5 / 10 - tau**4 / 4 + tau**2 / 2)
+            + jT * (tau**5 / 20 - tau**4 / 6 + tau**3 / 6))
+        out[:, 1] = v0 + T * (a0 * (tau**4 / 2 - tau**3 + tau)
+                              + jT * (tau**4 / 4 - 2 * tau**3 / 3 + tau**2 / 2))
+        out[:, 2] = a0 * (2 * tau**3 - 3 * tau**2 + 1) + jT * (tau**3 - 2 * tau**2 + tau)
+        out[:, 3] = (a0 * (6 * tau**2 - 6 * tau) + jT * (3 * tau**2 - 4 * tau + 1)) / T
+        return out
 
 
 def _checked(a: np.ndarray, shape: tuple[int, ...], name: str) -> np.ndarray:

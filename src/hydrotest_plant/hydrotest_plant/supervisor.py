@@ -253,7 +253,9 @@ class Supervisor:
         return trips
 
     def _apply(self, trip: Trip) -> None:
-        if trip.action is Action.STOP and self.state is not SupervisorState.DISARMED:
+        """Escalate the state; the reason stays the trip that caused the current state."""
+        if trip.action is Action.STOP and self.state in (SupervisorState.ACTIVE,
+                                                         SupervisorState.HOLD):
             self.state, self.reason = SupervisorState.STOPPED, str(trip)
         elif trip.action is Action.HOLD and self.state is SupervisorState.ACTIVE:
             self.state, self.reason = SupervisorState.HOLD, str(trip)

@@ -9,13 +9,14 @@ from hydrotest_controller.hold import (
     HoldError,
     HoldLimitError,
     HoldRamp,
+    HoldTrajectory,
     hold_duration,
-    home_hold,
 )
 
 V_MAX = np.array([0.5, 0.5, 0.5, 0.3, 0.3, 0.3])     # [m/s, rad/s]
 A_MAX = np.array([10.0, 10.0, 10.0, 5.0, 5.0, 5.0])  # [m/s^2, rad/s^2]
 T_MIN = 0.05                                         # [s]
+BRAKE_S = 0.02                                       # [s]
 
 
 def random_start(rng: np.random.Generator, home: np.ndarray | None = None) -> np.ndarray:
@@ -104,9 +105,8 @@ def test_a_pure_offset_is_the_septic_rest_to_rest_polynomial():
 def test_a_start_at_rest_at_the_target_stays_put(rig_l8):
     start = at_rest(rig_l8.x1_home)
     assert hold_duration(start, rig_l8.x1_home, V_MAX, A_MAX, T_MIN) == T_MIN
-    ramp = home_hold(rig_l8, start, V_MAX, A_MAX, T_MIN)
-    assert np.array_equal(ramp.samples(np.linspace(0.0, 1.0, 101)),
-                          np.broadcast_to(start, (101, 4, 6)))
+    hold = HoldTrajectory(start, rig_l8.x1_home, BRAKE_S, V_MAX, A_MAX, T_MIN)
+    assert all(np.array_equal(hold.sample(t), start) for t in np.linspace(0.0, 1.0, 101))
 
 
 def test_duration_rule_respects_the_limits_on_random_starts(rng):
@@ -134,11 +134,48 @@ def test_a_fast_offset_needs_a_longer_hold():
     assert needed <= duration <= needed * 1.02 * 2.0 ** (1 / DURATION_STEPS_PER_OCTAVE)
 
 
-def test_home_hold_ends_at_home(rig_l6, rng):
+def test_hold_trajectory_ends_at_rest_at_home(rig_l6, rng):
     start = random_start(rng, rig_l6.x1_home)
-    ramp = home_hold(rig_l6, start, V_MAX, A_MAX, T_MIN)
-    assert np.array_equal(ramp.target, rig_l6.x1_home)
-    assert np.array_equal(ramp.sample(ramp.duration_s), at_rest(rig_l6.x1_home))
+    hold = HoldTrajectory(start, rig_l6.x1_home, BRAKE_S, V_MAX, A_MAX, T_MIN)
+    assert np.array_equal(hold.sample(hold.duration_s), at_rest(rig_l6.x1_home))
+    assert np.array_equal(hold.sample(hold.duration_s + 5.0), at_rest(rig_l6.x1_home))
+
+
+# A sample in the middle of the standard test's x burst (step 1905): 14.7 m/s^2 bursts
+# with jerks of hundreds of m/s^3.
+BURST = np.zeros((4, 6))
+BURST[:, 0] = [5.10876776e-04, 7.44892409e-02, -3.72669810e-01, -5.67389795e+02]
+
+
+def test_braking_keeps_a_hold_from_a_burst_near_where_it_began():
+    """Without the brake the jerk, carried over the ramp, moves the table by centimetres; with
+    it, what remains is the ramp's stop from the braked speed (~5 cm/s): millimetres."""
+    hold = HoldTrajectory(BURST, np.zeros(6), BRAKE_S, 0.5, 20.0, 0.5)
+    t = np.linspace(0.0, hold.duration_s, 4001)
+    ref = np.array([hold.sample(x) for x in t])
+    assert np.max(np.abs(ref[:, 0, 0])) < 1e-2                      # m
+    assert np.max(np.abs(ref[:, 1, 0])) < 0.1 and hold.limited is None
+    unbraked = HoldRamp(BURST, np.zeros(6), hold.ramp.duration_s)
+    assert np.max(np.abs(unbraked.samples(t)[:, 0, 0])) > 0.05
+
+
+def test_hold_trajectory_is_c3_at_the_start_and_the_junction():
+    hold = HoldTrajectory(BURST, np.zeros(6), BRAKE_S, 0.5, 20.0, 0.5)
+    assert np.allclose(hold.sample(0.0), BURST, rtol=0, atol=1e-12)
+    before, after = hold.sample(BRAKE_S * (1 - 1e-9)), hold.sample(BRAKE_S)
+    assert np.allclose(before, after, rtol=0, atol=1e-5)
+    assert np.allclose(after[2:], 0.0, atol=1e-12) and np.allclose(before[2:], 0.0, atol=1e-5)
+    h = 1e-6   # each row is the time derivative of the one above (central differences)
+    for t in (0.3 * BRAKE_S, 0.8 * BRAKE_S, BRAKE_S + 0.1):
+        ahead, behind = hold.sample(t + h), hold.sample(t - h)
+        scale = np.abs(hold.sample(t)[1:]).max(axis=1, keepdims=True) + 1.0
+        assert np.allclose((ahead[:3] - behind[:3]) / (2 * h), hold.sample(t)[1:],
+                           rtol=1e-5, atol=1e-5 * scale.max())
+
+
+def test_hold_trajectory_rejects_a_bad_brake():
+    with pytest.raises(HoldError, match='brake_s'):
+        HoldTrajectory(BURST, np.zeros(6), 0.0, 0.5, 20.0, 0.5)
 
 
 def test_unreachable_limits_raise_with_the_gentlest_duration():

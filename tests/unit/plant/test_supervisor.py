@@ -113,8 +113,12 @@ def test_off_disables_and_stop_outranks_hold(rest):
     _check(sup, rest, 0, z1=_offset(rest, 0, 0.1))            # hold
     _check(sup, rest, 1, z1=_offset(rest, 0, 0.1), staleness=1.0)  # stop
     assert sup.state is SupervisorState.STOPPED and sup.valves_null
+    reason = sup.reason
     _check(sup, rest, 2, z1=_offset(rest, 0, 0.1), z2=np.full(6, 1.0))
     assert sup.state is SupervisorState.STOPPED                # hold does not undo a stop
+    _check(sup, rest, 3, z1=_offset(rest, 0, 0.1), staleness=0.0)
+    _check(sup, rest, 4, z1=_offset(rest, 0, 0.1), staleness=1.0)  # a second stop trip
+    assert sup.reason == reason and 'command_staleness at step 1' in reason
 
 
 def test_tracking_is_not_judged_in_a_hold(rest):
