@@ -15,10 +15,10 @@ on the same float64 inputs (the commands cross DDS as raw float64, the states co
 as float64 and JSON keeps them exactly), so there is nothing to round; a tolerance would
 only hide a command applied one step late or a null applied where it should not be.
 
-A duplicated good command (the same answer sent twice at step 50) is not a one-step
-fault: the plant takes the second copy as the answer to step 51 ("answers step 50"),
-nulls that step, and from then on every answer arrives one step late and is rejected, so
-the rest of the run goes open loop at null valves (see test_a_duplicated_command_...).
+A command for a step already answered (a duplicate, or a late answer to the step before)
+is dropped and reported, and the plant goes on waiting for the answer to its current step:
+it costs no step (this was a bug: the copy used to be taken as the answer to the next
+step, and every later answer then arrived one step late, nulling the rest of the run).
 """
 from __future__ import annotations
 
@@ -39,28 +39,29 @@ FAULTS = {
     15: {'kind': 'inf', 'index': 5},
     20: {'kind': 'short'},                            # 7 values for l = 8
     25: {'kind': 'wrong_step', 'offset': 1},          # answers step 26
-    30: {'kind': 'wrong_step', 'offset': -1},         # answers step 29
+    30: {'kind': 'late'},                             # answers step 29, then step 30
     35: {'kind': 'truncated', 'bytes': 60},           # cut inside the command values
     38: {'kind': 'truncated', 'bytes': 20},           # cut inside the step
     40: {'kind': 'garbage'},                          # random bytes, no CDR header
     43: {'kind': 'garbage_cdr'},                      # CDR header, frame_id length too big
     DUPLICATE_STEP: {'kind': 'duplicate'},            # the good command, twice
 }
-CASCADE = range(DUPLICATE_STEP + 1, TOTAL_STEPS)
-"""Steps after the duplicate: every answer is rejected as one step late."""
-NULL_STEPS = sorted(set(FAULTS) - {DUPLICATE_STEP} | set(CASCADE))
-"""Steps the plant integrates with null valves (the duplicate's own step 50 is good)."""
+DROPPED = {30, DUPLICATE_STEP}
+"""Faults whose stale command is dropped: the step gets its good command after all."""
+NULL_STEPS = sorted(set(FAULTS) - DROPPED)
+"""Steps the plant integrates with null valves."""
 FAULT_TEXT = {  # what the plant's last_fault and log say about each fault
     10: ('at step 10: non-finite values [', 'nan'),
     15: ('at step 15: non-finite values [', 'inf'),
     20: ('at step 20: ', 'command has 7 values, expected 8'),
-    25: ('at step 25: answers step 26',),
-    30: ('at step 30: answers step 29',),
+    25: ('at step 25: answers step 26, expected 25',),
+    30: ('for step 29 at step 30: already answered',),
     35: ('at step 35: ', 'truncated in command (60 bytes)'),
     38: ('at step 38: ', 'truncated in step (20 bytes)'),
     40: ('at step 40: ', 'not little-endian CDR (40 bytes'),
     43: ('at step 43: ', 'frame_id length 4294967040 exceeds the 20-byte message'),
-    DUPLICATE_STEP: ('at step 51: answers step 50',),
+    DUPLICATE_STEP: (f'for step {DUPLICATE_STEP} at step {DUPLICATE_STEP + 1}: already '
+                     f'answered',),
 }
 FIELDS = ('position', 'velocity', 'acceleration', 'pressure', 'spool')
 WARN = 1  # DiagnosticStatus.WARN
@@ -169,9 +170,8 @@ def test_each_bad_command_is_counted_named_and_logged(plant_battery, step):
     assert status['level'] == WARN, status       # a rejected command warns; ERROR is a stop
     assert values['supervisor'] == 'active'
     line = next((line for line in log.splitlines()
-                 if f'rejected valve command {FAULT_TEXT[step][0]}' in line), None)
+                 if all(text in line for text in FAULT_TEXT[step])), None)
     assert line is not None and '[WARN]' in line, f'no log line for step {step}'
-    assert all(text in line for text in FAULT_TEXT[step]), line
 
 
 def test_published_states_are_the_offline_replay_with_null_at_exactly_the_bad_steps(
@@ -194,35 +194,11 @@ def test_the_replay_tells_a_null_step_from_a_good_one(plant_battery, step):
     assert bad and bad[0].startswith(f'step {step + 1} '), bad[:3]
 
 
-def test_a_duplicated_command_desynchronizes_the_lockstep(plant_battery):
-    """What the plant does today: the second copy of step 50's answer is consumed as the
-    answer to step 51, and every later answer (step k, arriving when the plant waits at
-    k + 1) is rejected: steps 51..59 all run at null valves although each state was
-    answered correctly once. Only the first two of those rejections are logged (one
-    command-fault line per second); the counter has them all."""
-    result, _, _, log, _ = plant_battery
-    final = result['final_status']['values']
-    assert final['step'] == str(TOTAL_STEPS)
-    assert final['rejected_commands'] == str(len(FAULTS) - 1 + len(CASCADE)), final
-    assert final['last_fault'] == (f'rejected valve command at step {TOTAL_STEPS - 1}: '
-                                   f'answers step {TOTAL_STEPS - 2}')
-    assert final['command_lag_steps'] == str(TOTAL_STEPS - DUPLICATE_STEP - 1)
-    assert result['final_status']['level'] == WARN
-    logged = [int(m) for m in re.findall(r'rejected valve command at step (\d+): answers step',
-                                         log)]
-    assert [k for k in logged if k > DUPLICATE_STEP] == [DUPLICATE_STEP + 1,
-                                                         DUPLICATE_STEP + 2], logged
-
-
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    'plant_node bug: a command for a step already answered (a duplicate or late copy) is '
-    'used up as the answer to the current step, so one duplicate nulls the valves for the '
-    'rest of the run'))
-def test_a_duplicated_command_costs_no_later_step(plant_battery):
-    """Wanted: a stale copy (step < the plant's step) is dropped and reported, and the
-    plant goes on waiting for the answer to its current step, so the answers to states
-    51..59 are applied."""
-    result, _, _, log, _ = plant_battery
-    null_steps = set(NULL_STEPS) - set(CASCADE)
-    offline = _replay(log, _dt(result), _applied_commands(result, null_steps))
-    assert _mismatches(_states(plant_battery), offline) == []
+def test_stale_commands_cost_no_step(plant_battery):
+    """Every fault counted once, and the last good command answers the last step."""
+    final = plant_battery[0]['final_status']
+    values = final['values']
+    assert values['step'] == str(TOTAL_STEPS)
+    assert values['rejected_commands'] == str(len(FAULTS)), values
+    assert values['command_lag_steps'] == '0', values
+    assert final['level'] == WARN

@@ -223,8 +223,14 @@ class PlantNode(Node):
             u = msg['command']
             if not np.all(np.isfinite(u)):
                 raise cdr.MessageError(f'non-finite values {u.tolist()}', msg['step'])
+            if lockstep and msg['step'] < step:  # a late or duplicated answer: not this one
+                self._rejected += 1
+                self._fault('stale', f'dropped valve command for step {msg["step"]} at step '
+                            f'{step}: already answered; waiting for step {step}')
+                return
             if lockstep and msg['step'] != step:
-                raise cdr.MessageError(f'answers step {msg["step"]}', msg['step'])
+                raise cdr.MessageError(f'answers step {msg["step"]}, expected {step}',
+                                       msg['step'])
             if not lockstep and msg['step'] <= self._last_command_step:
                 raise cdr.MessageError(f'step {msg["step"]} not after the last command\'s '
                                        f'{self._last_command_step}', msg['step'])
@@ -361,8 +367,8 @@ class PlantNode(Node):
                  'saturated_commands': self._saturated, 'rejected_commands': self._rejected,
                  'watchdog_trips': supervisor.trips['command_staleness'],
                  'time_mode': self.cfg.time_mode.value,
-                 # lag: how far the reference runs ahead of the plant, how far the newest
-                 # command trails it (0 in lockstep: every step waits for its command)
+                 # lag: how far the reference runs ahead of the plant, and how many steps
+                 # ago the last good command was (0 in a clean lockstep run)
                  'setpoint_lead_steps': self._reference_end - step,
                  'command_lag_steps': step - self._last_command_step - 1 if step else 0,
                  'last_fault': self._faults.last_text}

@@ -10,7 +10,8 @@ total_steps to pass its start-up barrier), then answers every TableState of step
   "short" (the good command without its last value: l - 1 values), "wrong_step" (the good
   command of step k, but step k + "offset"), "truncated" (the serialized good command cut to
   "bytes"), "garbage" (random bytes, no CDR header), "garbage_cdr" (a CDR header and a
-  frame_id length beyond the message), "duplicate" (the good command of step k sent twice).
+  frame_id length beyond the message), "duplicate" (the good command of step k sent twice),
+  "late" (an answer to step k - 1, then the good command of step k).
 
 After a fault it waits (before answering the next state) until the plant's /diagnostics
 status counts it and at least PACE_S since the fault was sent, so that every fault has its
@@ -127,6 +128,10 @@ def main() -> None:
         elif kind == 'garbage_cdr':
             send(k, kind, cdr.ENCAPSULATION + bytes(8) + (0xFFFFFF00).to_bytes(4, 'little')
                  + b'R\x00\x00\x00')
+        elif kind == 'late':  # an answer to the step before first, then the right one
+            send(k, kind, encoders[u.size].encode(stamp - DT_NS, step=k - 1, command=u,
+                                                  saturated=False), k - 1, u)
+            send(k, 'good', good, step, u)
         else:
             send(k, kind, good, step, u)
             if kind == 'duplicate':
