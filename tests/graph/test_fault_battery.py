@@ -151,3 +151,13 @@ def test_rejected_chunks_are_counted_and_the_controller_holds_from_them(controll
     assert results['chunk_jerk']['status']['values']['rejected_chunks'] == '4'
     held = _answer(results, 'held_after_bad_chunk')   # no valid setpoint: answered on hold
     assert held['command'] != NULL and all(abs(u) < 10.0 for u in held['command'])
+
+
+def test_a_signal_beyond_the_rig_is_refused_before_anything_is_published(processes):
+    """The setpoint node checks the reference against the rig's envelope at start."""
+    proc = processes.start('hydrotest', 'run', 'hydrotest_setpoints', 'setpoints',
+                           '--ros-args', '-p', 'amplitude_scale:=100.0')
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, err[-2000:]
+    assert 'reference outside the envelope of rig nominal_l8' in err
+    assert 'stroke of' in err and 'Traceback' not in err

@@ -63,6 +63,7 @@ def graph_figures(duration_s: float = 1.0) -> dict[str, object]:
             history = read_history(bag)
             figures[f'graph_{layout.value}_rtf'] = result.real_time_factor
             figures[f'graph_{layout.value}_us_per_step'] = result.us_per_step
+            figures[f'graph_{layout.value}_cpu_us_per_step'] = result.cpu_us_per_step
             figures[f'graph_{layout.value}_recorder_lost'] = int(
                 result.steps - history.steps.size + np.isnan(history.command[:, 0]).sum())
     return figures

@@ -97,6 +97,7 @@ class RunResult:
     steps: int
     real_time_factor: float
     us_per_step: dict[str, float]
+    cpu_us_per_step: dict[str, float]   # CPU time per step of each process [us]
     bag: Path | None
 
 
@@ -149,7 +150,7 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
             node.destroy_node()
         rclpy.try_shutdown()
     return RunResult(result.wall_s, result.steps, result.real_time_factor, result.us_per_step,
-                     cfg.bag)
+                     result.cpu_us_per_step, cfg.bag)
 
 
 def _composed_arguments(cfg: GraphConfig) -> list[str]:

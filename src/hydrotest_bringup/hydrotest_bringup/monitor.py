@@ -1,10 +1,12 @@
 """GraphMonitor: watches /diagnostics of a running graph until the test is complete and recorded."""
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.experimental import EventsExecutor
@@ -28,12 +30,29 @@ RECORDER_STATUS = 'hydrotest: recorder'
 @dataclass(frozen=True)
 class MonitorResult:
     """As the plant measured it: wall time from the barrier to completion, steps, RTF, and
-    the mean microseconds per step of each phase of the lockstep period."""
+    the mean microseconds per step of each phase of the lockstep period; and the CPU time
+    per step of every node process (or of this process for a composed graph) from the
+    start of the run to its completion [us]."""
 
     wall_s: float
     steps: int
     real_time_factor: float
     us_per_step: dict[str, float]
+    cpu_us_per_step: dict[str, float]
+
+
+def cpu_seconds(procs: dict[tuple[str, str], subprocess.Popen]) -> dict[str, float]:
+    """User + system CPU time [s] of each node process (Linux /proc), and of this process
+    ('this process': the monitor, and in a composed graph all the nodes)."""
+    tick = os.sysconf('SC_CLK_TCK')
+    out = {'this process': time.process_time()}
+    for (_, executable), proc in procs.items():
+        try:
+            fields = Path(f'/proc/{proc.pid}/stat').read_text().rsplit(')', 1)[1].split()
+        except OSError:  # already gone
+            continue
+        out[executable] = (int(fields[11]) + int(fields[12])) / tick  # utime, stime
+    return out
 
 
 class GraphMonitor(Node):
@@ -77,9 +96,14 @@ class GraphMonitor(Node):
         for node in nodes:
             executor.add_node(node)
         deadline, shown = time.monotonic() + timeout_s, 0.0
+        cpu_start = cpu_end = None
         try:
             while not self.done:
                 executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+                if cpu_start is None and self.run_state is not RunState.WAITING:
+                    cpu_start = cpu_seconds(procs)
+                if cpu_end is None and self.run_state is RunState.COMPLETE:
+                    cpu_end = cpu_seconds(procs)
                 for key, proc in procs.items():
                     if proc.poll() is not None:
                         raise GraphError(f'{key[0]} {key[1]} exited with code {proc.returncode} '
@@ -99,8 +123,11 @@ class GraphMonitor(Node):
         prefix = 'us_per_step:'
         phases = {k[len(prefix):]: float(v) for k, v in self.completion.items()
                   if k.startswith(prefix)}
-        return MonitorResult(float(self.completion['wall_s']), self.last_step + 1,
-                             float(self.completion['real_time_factor']), phases)
+        steps = self.last_step + 1
+        cpu = ({name: 1e6 * (cpu_end[name] - cpu_start[name]) / steps
+                for name in cpu_start if name in cpu_end} if cpu_start and cpu_end else {})
+        return MonitorResult(float(self.completion['wall_s']), steps,
+                             float(self.completion['real_time_factor']), phases, cpu)
 
     def _print_progress(self, final: bool = False) -> None:
         total = self.last_step + 1 if self.last_step >= 0 else 0
