@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1797246759957617056
+    nanoseconds: 1797255115938855039
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 8214
+  message_count: 8235
   topics_with_message_count:
   - topic_metadata:
       name: /hydrotest/table_state
@@ -27,7 +27,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_35f6806b2435c3681e72e18c6f7474de7628349393f6f5c3f89063d3ea80b857
+      type_description_hash: RIHS01_6452d7c58b4fc764cd0f6cc887c19d8b5be542dec160cbc369e220e3196effb6
     message_count: 2000
   - topic_metadata:
       name: /hydrotest/actuator_state
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 12
+    message_count: 33
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -171,48 +171,84 @@ rosbag2_bagfile_information:
   - reference_4.mcap
   - reference_5.mcap
   - reference_6.mcap
+  - reference_7.mcap
+  - reference_8.mcap
+  - reference_9.mcap
+  - reference_10.mcap
+  - reference_11.mcap
   files:
   - path: reference_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 0
-    duration:
-      nanoseconds: 0
-    message_count: 0
-  - path: reference_1.mcap
-    starting_time:
-      nanoseconds_since_epoch: 1797246754957510140
+      nanoseconds_since_epoch: 1797255104945741390
     duration:
       nanoseconds: 0
     message_count: 1
-  - path: reference_2.mcap
+  - path: reference_1.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797246755957595140
+      nanoseconds_since_epoch: 1797255105938783514
     duration:
-      nanoseconds: 999847917
+      nanoseconds: 999994052
     message_count: 2
-  - path: reference_3.mcap
+  - path: reference_2.mcap
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
-      nanoseconds: 1797246757957549496
-    message_count: 110
+      nanoseconds: 1797255107938645339
+    message_count: 3489
+  - path: reference_3.mcap
+    starting_time:
+      nanoseconds_since_epoch: 82600000
+    duration:
+      nanoseconds: 1797255108856080873
+    message_count: 4722
   - path: reference_4.mcap
     starting_time:
-      nanoseconds_since_epoch: 100000
+      nanoseconds_since_epoch: 200000000
     duration:
-      nanoseconds: 1797246758957364676
-    message_count: 6297
+      nanoseconds: 1797255109738814969
+    message_count: 3
   - path: reference_5.mcap
     starting_time:
-      nanoseconds_since_epoch: 153800000
+      nanoseconds_since_epoch: 200000000
     duration:
-      nanoseconds: 1797246759803817056
-    message_count: 1804
+      nanoseconds: 1797255110738803116
+    message_count: 3
   - path: reference_6.mcap
+    starting_time:
+      nanoseconds_since_epoch: 200000000
+    duration:
+      nanoseconds: 1797255111738776768
+    message_count: 3
+  - path: reference_7.mcap
+    starting_time:
+      nanoseconds_since_epoch: 200000000
+    duration:
+      nanoseconds: 1797255112738820723
+    message_count: 3
+  - path: reference_8.mcap
+    starting_time:
+      nanoseconds_since_epoch: 200000000
+    duration:
+      nanoseconds: 1797255113743538977
+    message_count: 3
+  - path: reference_9.mcap
+    starting_time:
+      nanoseconds_since_epoch: 200000000
+    duration:
+      nanoseconds: 1797255114739026896
+    message_count: 3
+  - path: reference_10.mcap
+    starting_time:
+      nanoseconds_since_epoch: 200000000
+    duration:
+      nanoseconds: 1797255115738855039
+    message_count: 3
+  - path: reference_11.mcap
     starting_time:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 0
     message_count: 0
-  custom_data: {}
+  custom_data:
+    hydrotest.split_interval_s: '1'
   ros_distro: jazzy

@@ -117,10 +117,18 @@ class BagWriter:
         self.split_if_due()
 
     def split_if_due(self) -> None:
-        """Finalize the current file and start the next if the split interval has passed."""
-        if self._clock() - self._opened_at >= self._split_interval_s:
-            self._close_file()
-            self._open_file()
+        """Finalize the current file and start the next if the split interval has passed.
+
+        A file without messages is not finalized: it stays open and its interval starts
+        over (there is nothing in it a crash could lose), so a recorder waiting for the
+        graph does not leave a trail of empty files."""
+        if self._clock() - self._opened_at < self._split_interval_s:
+            return
+        if not self._current.counts:
+            self._opened_at = self._clock()
+            return
+        self._close_file()
+        self._open_file()
 
     def close(self) -> None:
         """Finalize the last file and metadata.yaml. Idempotent."""
