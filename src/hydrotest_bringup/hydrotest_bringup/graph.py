@@ -7,6 +7,9 @@ every process gets SIGINT. The composed mode builds the same node classes in
 one process on one executor (the rclcpp component-container idea), for speed; there
 table_state and valve_command go from plant to controller and back in-process
 (hydrotest_ros.local_link), and over DDS only to other readers such as the recorder.
+The loop mode hosts only plant and controller in-process (the lockstep hop without DDS)
+and runs the setpoint node and the recorder as their own processes: on a machine with
+few cores the recorder then works beside the loop instead of inside it.
 """
 from __future__ import annotations
 
@@ -31,7 +34,13 @@ class Layout(enum.Enum):
     """How the nodes are hosted."""
 
     PROCESSES = 'processes'   # one process per node, as from separate terminals
+    LOOP = 'loop'             # plant + controller in one process, the others on their own
     COMPOSED = 'composed'     # all nodes in one process, one executor
+
+    def in_process(self) -> tuple[tuple[str, str], ...]:
+        """The nodes this layout hosts in the `hydrotest up` process (the rest get their own)."""
+        return {Layout.PROCESSES: (), Layout.LOOP: (CONTROLLER, PLANT),
+                Layout.COMPOSED: (RECORDER, CONTROLLER, SETPOINTS, PLANT)}[self]
 
 
 @dataclass(frozen=True)
@@ -102,9 +111,12 @@ class RunResult:
 
 
 def start_processes(cfg: GraphConfig) -> dict[tuple[str, str], subprocess.Popen]:
-    """Start every node as its own process (recorder first, plant last)."""
+    """Start every node the layout does not host in-process as its own process (recorder
+    first, plant last)."""
     procs = {}
     for key, params in sorted(cfg.node_parameters().items(), key=lambda kv: kv[0] == PLANT):
+        if key in cfg.layout.in_process():
+            continue
         exe = find_executable(*key)
         procs[key] = subprocess.Popen([str(exe), *ros_arguments(params, None, cfg.params_file)],
                                       stdin=subprocess.DEVNULL)
@@ -133,16 +145,14 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
 
     if cfg.bag is not None and cfg.bag.exists() and not cfg.overwrite:
         raise GraphError(f'bag {cfg.bag} exists (use --overwrite)')
-    rclpy.init(args=_composed_arguments(cfg) if cfg.layout is Layout.COMPOSED else None)
+    rclpy.init(args=_composed_arguments(cfg))
     procs: dict = {}
     nodes: list = []
     try:
         monitor = GraphMonitor(expect_recorder=cfg.bag is not None)
         nodes.append(monitor)
-        if cfg.layout is Layout.COMPOSED:
-            nodes += _composed_nodes(cfg)
-        else:
-            procs = start_processes(cfg)
+        procs = start_processes(cfg)
+        nodes += _composed_nodes(cfg)
         result = monitor.wait(nodes, procs, cfg.timeout_s, progress=progress)
     finally:
         stop_processes(procs)
@@ -154,17 +164,22 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
 
 
 def _composed_arguments(cfg: GraphConfig) -> list[str]:
+    """rclpy arguments of this process: node-qualified parameters of the nodes it hosts."""
     from hydrotest_bringup.monitor import NODE_NAMES
 
     args = [sys.argv[0]]
+    hosted = cfg.layout.in_process()
     for key, params in cfg.node_parameters().items():
-        args += ros_arguments(params, NODE_NAMES[key])
-    if cfg.params_file is not None:
+        if key in hosted:
+            args += ros_arguments(params, NODE_NAMES[key])
+    if hosted and cfg.params_file is not None:
         args += ['--ros-args', '--params-file', str(cfg.params_file)]
     return args
 
 
 def _composed_nodes(cfg: GraphConfig) -> list:
+    """The nodes the layout hosts in this process (recorder first, plant last), with the
+    lockstep hop plant <-> controller in-process when both are here."""
     from hydrotest_bringup.recorder_node import RecorderNode
     from hydrotest_controller.controller_node import ControllerNode
     from hydrotest_plant.plant_node import PlantNode
@@ -172,8 +187,8 @@ def _composed_nodes(cfg: GraphConfig) -> list:
     from hydrotest_ros.topics import TABLE_STATE, VALVE_COMMAND
     from hydrotest_setpoints.setpoint_node import SetpointNode
 
+    hosted = cfg.layout.in_process()
     link = LocalLink((TABLE_STATE, VALVE_COMMAND))  # the lockstep hop, without DDS
-    nodes = [ControllerNode(link=link), SetpointNode()]
-    if cfg.bag is not None:
-        nodes.insert(0, RecorderNode())
-    return [*nodes, PlantNode(link=link)]
+    make = {RECORDER: RecorderNode, SETPOINTS: SetpointNode,
+            CONTROLLER: lambda: ControllerNode(link=link), PLANT: lambda: PlantNode(link=link)}
+    return [make[key]() for key in hosted if key != RECORDER or cfg.bag is not None]
