@@ -28,6 +28,7 @@ def _run(args: argparse.Namespace) -> int:
 def _up(args: argparse.Namespace) -> int:
     """`hydrotest up`: one test through the graph, then the grades from the bag."""
     from hydrotest_bringup.graph import GraphConfig, Layout, run_graph
+    from hydrotest_bringup.preflight import PreflightError, preflight
     from hydrotest_bringup.reporting import print_bag_grades
 
     cfg = GraphConfig(rig=args.rig, case=args.case, signal_set=args.signal_set,
@@ -36,6 +37,11 @@ def _up(args: argparse.Namespace) -> int:
                       time_mode=args.time_mode, wall_rate_hz=args.wall_rate_hz,
                       bag=None if args.no_record else Path(args.bag), overwrite=args.overwrite,
                       layout=Layout(args.layout), timeout_s=args.timeout_s)
+    try:
+        preflight(cfg)  # before any process starts
+    except PreflightError as exc:
+        print(f'hydrotest up: {exc}', file=sys.stderr)
+        return 2
     result = run_graph(cfg)
     print(f'{result.steps} steps in {result.wall_s:.2f} s wall: real-time factor '
           f'{result.real_time_factor:.3f} ({cfg.layout.value}, {cfg.time_mode})')

@@ -1,8 +1,12 @@
 """Rig description: the frozen parameter set of one test facility, loaded from YAML.
 
 A rig file (see ``rigs/nominal_l8.yaml``) gives every number with its unit. The
-loader refuses unknown keys, checks each unit against the expected one and every
-value against its range, and raises :class:`RigFileError` naming file and field.
+loader refuses malformed YAML and repeated keys (:func:`load_yaml`), unknown keys,
+values that are not numbers (booleans and null included, :func:`read_numbers`), checks
+each unit against the expected one and every value against its range, and raises
+:class:`RigFileError` naming file, field and the allowed range. The helpers
+(:func:`load_yaml`, :func:`read_numbers`, :class:`_Field`, :func:`_read_entry`,
+:func:`_reject_unknown`) serve other files of the same {value, unit} form too.
 
 Frames: R is inertial (origin at the table reference point P in the home pose,
 z up); L is fixed to the table with origin P. ``base_joints_R[i]`` is the base
@@ -15,7 +19,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+import re
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -183,16 +188,57 @@ def load_rig(path: str | Path) -> Rig:
         a unit other than the expected one, non-finite or out-of-range values,
         wrong array shapes, non-positive-definite inertia and singular actuator geometry.
     """
+    return rig_from_dict(load_yaml(path), source=str(path))
+
+
+def load_yaml(path: str | Path, error: type[ValueError] = RigFileError,
+              what: str = 'rig file') -> Any:
+    """Read and parse a YAML file; ``error`` in one line naming the file (and line, column).
+
+    Stricter than ``yaml.safe_load``: a repeated key is an error (PyYAML keeps the last
+    one), and a number with an exponent is a float even without a decimal point or
+    exponent sign (``1e-3``, ``1.0e4``; YAML 1.2, as rcl reads them), not a string.
+    """
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as exc:
-        raise RigFileError(f'{path}: cannot read rig file: {exc.strerror}') from exc
+        raise error(f'{path}: cannot read {what}: {exc.strerror}') from None
     try:
-        doc = yaml.safe_load(text)
+        return yaml.load(text, Loader=_StrictLoader)  # a SafeLoader: no arbitrary objects
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        place = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
+        context = (f' ({exc.context} at line {exc.context_mark.line + 1})'
+                   if exc.context and exc.problem and exc.context_mark else '')
+        problem = ' '.join(f'{exc.problem or exc.context}{context}'.split())
+        raise error(f'{path}: not valid YAML: {place}{problem}') from None
     except yaml.YAMLError as exc:
-        raise RigFileError(f'{path}: not valid YAML: {exc}') from exc
-    return rig_from_dict(doc, source=str(path))
+        raise error(f'{path}: not valid YAML: {" ".join(str(exc).split())}') from None
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that refuses repeated keys."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        self.flatten_mapping(node)
+        seen: set = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if not isinstance(key, Hashable):
+                continue  # SafeLoader itself refuses it
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    'while constructing a mapping', node.start_mark, f'repeated key {key!r}',
+                    key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+_StrictLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$'),
+    list('-+0123456789.'))
 
 
 def rig_from_dict(doc: Any, *, source: str = '<dict>') -> Rig:
@@ -298,12 +344,10 @@ def _read_entry(body: dict, key: str, field: _Field, n: int, where: str) -> Any:
     unit = str(entry.get('unit', ''))
     if unit != field.unit:
         raise RigFileError(f'{where}: unit must be {field.unit!r}, got {unit!r}')
-    try:
-        value = np.array(entry['value'], dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise RigFileError(f'{where}: value must be numeric, got {entry["value"]!r}') from exc
+    value = read_numbers(entry['value'], f'{where}: value')
     if not np.all(np.isfinite(value)):
-        raise RigFileError(f'{where}: value must be finite, got {entry["value"]!r}')
+        raise RigFileError(f'{where}: value must be finite, got {entry["value"]!r} '
+                           f'{field.unit} (allowed: {field.allowed})')
     if field.shape == (3, 3):
         return _inertia(value, where)
     if field.per_actuator:
@@ -318,6 +362,33 @@ def _read_entry(body: dict, key: str, field: _Field, n: int, where: str) -> Any:
                                f'{field.allowed})')
         return v
     return value
+
+
+def read_numbers(raw: Any, where: str) -> np.ndarray:
+    """A number or a list (of lists) of numbers as a float array; RigFileError otherwise.
+
+    A string is a number if it reads as one: plain ``yaml.safe_load`` (YAML 1.1) leaves
+    ``1.0e4`` a string, and documents parsed that way are valid rig documents. Booleans
+    and null are refused (numpy would turn true into 1.0).
+    """
+    items = raw if isinstance(raw, list) else [raw]
+    flat = [v for item in items for v in (item if isinstance(item, list) else [item])]
+    if not flat or not all(_is_number(v) for v in flat):
+        raise RigFileError(f'{where} must be numeric, got {raw!r}')
+    try:
+        return np.array(raw, dtype=float)
+    except ValueError:  # a ragged list
+        raise RigFileError(f'{where} must be numeric of a regular shape, got {raw!r}') from None
+
+
+def _is_number(v: Any) -> bool:
+    if isinstance(v, str):
+        try:
+            float(v)
+        except ValueError:
+            return False
+        return True
+    return isinstance(v, int | float) and not isinstance(v, bool)
 
 
 def _per_actuator(value: np.ndarray, field: _Field, n: int, where: str) -> np.ndarray:
@@ -372,10 +443,7 @@ def _read_joints(body: Any, where: str) -> tuple[tuple[str, ...], np.ndarray, np
             raise RigFileError(f'{here}.name {name!r} is used twice')
         points = []
         for key in ('base', 'table'):
-            try:
-                point = np.array(joint.get(key), dtype=float)
-            except (TypeError, ValueError) as exc:
-                raise RigFileError(f'{here}.{key} must be 3 numbers [m]') from exc
+            point = read_numbers(joint.get(key), f'{here}.{key}')
             if point.shape != (3,) or not np.all(np.isfinite(point)):
                 raise RigFileError(f'{here}.{key} must be 3 finite numbers [m], '
                                    f'got {joint.get(key)!r}')

@@ -7,7 +7,11 @@ from collections.abc import Callable
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+
+from hydrotest_ros.parameter_sources import ParameterFileError, parameter_sources
+from hydrotest_ros.parameters import check_overrides, checked_against
 
 SPIN_TIMEOUT_S = 0.1
 """Finite spin timeout: in this rclpy build spin_once() without one can burn a core."""
@@ -22,19 +26,33 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
     """Init rclpy, build the node(s), spin until SIGINT or shutdown, clean up; return exit code.
 
     SIGINT (Ctrl-C) and an external shutdown end the node normally (exit 0), so that
-    Fast DDS releases its shared-memory segments. A configuration error found while
-    building the node ends it with exit code 2 and a one-line message on stderr.
+    Fast DDS releases its shared-memory segments. A configuration error ends it with
+    exit code 2 and a one-line message on stderr, before the node spins: a malformed
+    params file or -p rule (before rclpy.init); an unknown key of the node's own or a
+    value of the wrong type or out of range (when the node declares its parameters);
+    whatever else its constructor raises (CONFIG_ERRORS); a wildcard key no node takes
+    or a -p rule for a node the process lacks (once all are built; the constructors'
+    log lines come first then). See hydrotest_ros.parameters.
     """
-    rclpy.init(args=args)
+    label = getattr(make_node, '__name__', 'node')
+    try:
+        sources = parameter_sources(sys.argv if args is None else args)
+    except ParameterFileError as exc:
+        return _config_error(label, exc)
+    try:
+        rclpy.init(args=args)
+    except _rclpy.RCLError as exc:  # what rcl refuses beyond the checks above
+        return _config_error(label, f'rcl refused the ROS arguments: {exc}')
     nodes: list[Node] = []
     executor = EventsExecutor()
     try:
         try:
-            made = make_node()
+            with checked_against(sources):
+                made = make_node()
+            nodes = made if isinstance(made, list) else [made]
+            check_overrides(nodes, sources)
         except CONFIG_ERRORS as exc:
-            print(f'[ERROR] {getattr(make_node, "__name__", "node")}: {exc}', file=sys.stderr)
-            return 2
-        nodes = made if isinstance(made, list) else [made]
+            return _config_error(label, exc)
         for node in nodes:
             executor.add_node(node)
         while rclpy.ok():
@@ -47,3 +65,9 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _config_error(label: str, message: object) -> int:
+    """Print the one-line configuration error and return exit code 2."""
+    print(f'[ERROR] {label}: {message}', file=sys.stderr)
+    return 2

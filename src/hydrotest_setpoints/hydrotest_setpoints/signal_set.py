@@ -51,8 +51,8 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
-import yaml
 
+from hydrotest_model.rig import load_yaml
 from hydrotest_setpoints.envelope import EnvelopeLimits
 from hydrotest_setpoints.errors import ParameterRangeError, SignalError, SignalSetFileError
 from hydrotest_setpoints.playback import load_playback_csv
@@ -166,15 +166,11 @@ def load_signal_set(path: str | Path, *, amplitude_scale: float | None = None) -
     Raises
     ------
     SignalSetFileError
-        Naming the file, the key and the allowed range or values.
+        Naming the file, the key and the allowed range or values; for malformed YAML
+        (one line with line and column) and repeated keys (hydrotest_model.rig.load_yaml).
     """
     path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise SignalSetFileError(f'{path}: cannot read signal set: {exc.strerror}') from exc
-    except yaml.YAMLError as exc:
-        raise SignalSetFileError(f'{path}: not valid YAML: {exc}') from exc
+    doc = load_yaml(path, SignalSetFileError, 'signal set')
     return signal_set_from_dict(doc, source=str(path), base_dir=path.parent,
                                 amplitude_scale=amplitude_scale)
 
@@ -245,7 +241,10 @@ class _Keys:
             raise SignalSetFileError(f'{self.where}: give only one of {present}')
         if not present:
             if required:
-                raise SignalSetFileError(f'{self.where}: missing {base!r}; give one of {keys}')
+                other_units = sorted(k for k in self.mapping
+                                     if isinstance(k, str) and k.startswith(base + '_'))
+                raise SignalSetFileError(f'{self.where}: missing {base!r}; give one of {keys}'
+                                         + (f', not {other_units}' if other_units else ''))
             return None
         key = present[0]
         return key, units[key[len(base):]]

@@ -125,7 +125,35 @@ INVALID = {
     'wrong joint unit': (lambda d: d['actuators'].update(unit='mm'),
                          r"actuators\.unit must be 'm', got 'mm'"),
     'NaN': (_set('hydraulics', 'bulk_modulus', math.nan),
-            r'hydraulics\.bulk_modulus: value must be finite'),
+            r'hydraulics\.bulk_modulus: value must be finite, got nan Pa \(allowed: > 0\)'),
+    'infinity': (_set('mechanics', 'gravity', math.inf),
+                 r'mechanics\.gravity: value must be finite, got inf m/s\^2 \(allowed: >= 0\)'),
+    'NaN in a per-actuator list': (
+        _set('valve', 'gain', [2.0e-4] * 7 + [math.nan]),
+        r'valve\.gain: value must be finite, got \[.*nan\] m/V \(allowed: > 0\)'),
+    'boolean': (_set('mechanics', 'mass', True),
+                r'mechanics\.mass: value must be numeric, got True'),
+    'null': (_set('valve', 'command_limit', None),
+             r'valve\.command_limit: value must be numeric, got None'),
+    'empty list': (_set('hydraulics', 'stroke', []), r'hydraulics\.stroke: value must be numeric'),
+    'ragged matrix': (_set('mechanics', 'inertia_cg', [[1.2e4, 0.0], [0.0, 1.2e4, 0.0]]),
+                      r'mechanics\.inertia_cg: value must be numeric of a regular shape'),
+    'boolean in a joint': (_joint(1, 'base', [True, 0.0, 0.0]),
+                           r'actuators\.joints\[1\]\.base must be numeric, got \[True'),
+    'negative per-actuator value': (_set('hydraulics', 'damping', -1.0),
+                                    r'hydraulics\.damping: value\(s\) \[-1\.0(, -1\.0){7}\] N s/m '
+                                    r'out of range \(allowed: >= 0\)'),
+    'discharge coefficient above 1': (_set('valve', 'discharge_coefficient', 1.2),
+                                      r'valve\.discharge_coefficient: value\(s\) \[1\.2.*\] 1 out '
+                                      r'of range \(allowed: in \(0, 1\]\)'),
+    'unit missing': (lambda d: d['valve']['gain'].pop('unit'),
+                     r"valve\.gain: unit must be 'm/V', got ''"),
+    'unit in other words': (_unit('valve', 'bandwidth_hz', 'rad/s'),
+                            r"valve\.bandwidth_hz: unit must be 'Hz', got 'rad/s'"),
+    'entry not a mapping': (lambda d: d['mechanics'].update(mass=1.0e4),
+                            r'mechanics\.mass: must be a mapping \{value: \.\.\., unit: kg\}'),
+    'section not a mapping': (lambda d: d.update(valve=[1, 2]),
+                              r"section 'valve' is missing or not a mapping"),
     'NaN in a joint': (_joint(5, 'base', [0.0, math.nan, 0.0]),
                        r'actuators\.joints\[5\]\.base must be 3 finite numbers'),
     'not numeric': (_set('valve', 'gain', 'high'), r'valve\.gain: value must be numeric'),
@@ -144,12 +172,44 @@ def test_invalid_rig_names_file_and_field(tmp_path: Path, rig_doc: dict, case: s
         load_rig(path)
 
 
-def test_malformed_yaml(tmp_path: Path) -> None:
+NOMINAL_TEXT = Path(nominal_rig_path('nominal_l8')).read_text()
+MALFORMED_TEXT = {
+    'unclosed flow mapping': (('unit: kg,', 'unit: kg'),
+                              r"line 15, column 37: expected ',' or '\}', but got ':' \(while "
+                              r'parsing a flow mapping at line 15\)'),
+    'unclosed list': (('value: [1.2e4, 1.2e4, 1.8e4]', 'value: [1.2e4, 1.2e4, 1.8e4'),
+                      r"line 16, column \d+: expected ',' or '\]'"),
+    'tab indentation': (('  mass:', '\tmass:'),
+                        r"line 15, column 1: found character '\\t' that cannot start any token"),
+    'bad indentation': (('  gravity:', ' gravity:'), r'line 18, column \d+: '),
+    'repeated key': (('  gravity:', '  mass: {value: 5.0, unit: kg}\n  gravity:'),
+                     r"line 18, column 3: repeated key 'mass' \(while constructing a mapping at "
+                     r'line 15\)'),
+    'repeated section': (('valve:\n', 'mechanics: {}\nvalve:\n'),
+                         r"line 34, column 1: repeated key 'mechanics'"),
+    'unquoted colon': (('name: nominal_l8', 'name: nominal: l8'),
+                       r'line \d+, column \d+: mapping values are not allowed here'),
+}
+
+
+@pytest.mark.parametrize('case', list(MALFORMED_TEXT))
+def test_malformed_yaml_is_one_line_with_line_and_column(tmp_path: Path, case: str) -> None:
+    (old, new), message = MALFORMED_TEXT[case]
+    assert old in NOMINAL_TEXT
     path = tmp_path / 'broken.yaml'
-    path.write_text('mechanics:\n  mass: {value: 1.0e4, unit: kg\n  gravity: [\n')
-    message = re.escape(str(path)) + r': not valid YAML: (?s:.*)line 2'
-    with pytest.raises(RigFileError, match=message):
+    path.write_text(NOMINAL_TEXT.replace(old, new, 1))
+    with pytest.raises(RigFileError) as info:
         load_rig(path)
+    assert re.match(re.escape(str(path)) + ': not valid YAML: ' + message, str(info.value)), \
+        str(info.value)
+    assert '\n' not in str(info.value)
+
+
+def test_exponents_without_a_decimal_point_are_numbers(tmp_path: Path) -> None:
+    """YAML 1.1 (plain PyYAML) reads 1e4 and 21.0e6 as strings; the loader reads numbers."""
+    path = tmp_path / 'rig.yaml'
+    path.write_text(NOMINAL_TEXT.replace('value: 1.0e4, unit: kg', 'value: 1e4, unit: kg', 1))
+    assert load_rig(path).mass == 1.0e4
 
 
 def test_not_a_mapping(tmp_path: Path) -> None:

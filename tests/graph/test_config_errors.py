@@ -1,0 +1,193 @@
+"""Bad configuration ends the real executables with one line on stderr and exit code 2.
+
+The nodes get malformed params files and -p rules; `hydrotest up` gets a broken rig
+file and must refuse it before it starts any node (the node executables are replaced by
+stubs that record being started, through an ament prefix put in front).
+"""
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.graph
+
+ROOT = Path(__file__).resolve().parents[2]
+RIG = (ROOT / 'src' / 'hydrotest_model' / 'hydrotest_model' / 'rigs' / 'nominal_l8.yaml'
+       ).read_text()
+PLANT_CONFIG = ROOT / 'src' / 'hydrotest_plant' / 'config' / 'plant.yaml'
+REFERENCE = ROOT / 'bags' / 'reference'
+PLANT, CONTROLLER = ('hydrotest_plant', 'plant'), ('hydrotest_controller', 'controller')
+SETPOINTS, RECORDER = ('hydrotest_setpoints', 'setpoints'), ('hydrotest_bringup', 'recorder')
+PLAYER = ('hydrotest_bringup', 'player')
+EXECUTABLES = (PLANT, CONTROLLER, SETPOINTS, RECORDER)
+
+
+def _section(node: str, body: str) -> str:
+    return f'{node}:\n  ros__parameters:\n' + ''.join(f'    {line}\n' for line in body.split('\n'))
+
+
+# case: (executable, params file text or None, extra ROS arguments, stderr line after '[ERROR] X: ')
+# Refused before the node does anything: the only line on stderr.
+CASES = {
+    'plant: dt out of range': (PLANT, _section('hydrotest_plant', 'dt: 1.0'), [],
+                               r'{file}: hydrotest_plant\.ros__parameters\.dt = 1\.0: out of range '
+                               r'for /hydrotest_plant; allowed: a float in \[1e-06, 0\.01\] s$'),
+    'plant: unknown key': (PLANT, _section('hydrotest_plant', 'substep: 2'), [],
+                           r"{file}: hydrotest_plant\.ros__parameters\.substep = 2: unknown "
+                           r"parameter 'substep' of /hydrotest_plant \(did you mean "
+                           r"'substeps'\?\); known: .*dt, .*substeps"),
+    'plant: NaN by -p': (PLANT, None, ['-p', 'dt:=.nan'],
+                         r'-p dt:=\.nan: out of range for /hydrotest_plant; allowed: a float'),
+    'plant: broken rig file': (PLANT, None, ['-p', 'rig:={rig}'],
+                               r'{rig}: hydraulics\.supply_pressure: value -21000000\.0 Pa out of '
+                               r'range \(allowed: > 0\)$'),
+    'plant: missing params file': (PLANT, None, ['--params-file', '/nonexistent/plant.yaml'],
+                                   r'/nonexistent/plant\.yaml: cannot read parameter file: No such '
+                                   r'file or directory$'),
+    'controller: integer for a float': (CONTROLLER, _section('hydrotest_controller',
+                                                             'bandwidth_hz: 20'), [],
+                                        r'{file}: hydrotest_controller\.ros__parameters\.'
+                                        r'bandwidth_hz = 20: wrong type for /hydrotest_controller '
+                                        r'\(an integer\); allowed: a float in \[0\.1, 500\] Hz '
+                                        r'\(write 20\.0\)$'),
+    'setpoints: YAML syntax': (SETPOINTS, 'hydrotest_setpoints:\n  ros__parameters:\n'
+                                          '    signal: [heave_burst\n', [],
+                               r"{file}: not valid YAML: line 4, column 1: expected ',' or '\]'"),
+    'setpoints: null value': (SETPOINTS, _section('hydrotest_setpoints', 'signal_set:'), [],
+                              r'{file}: hydrotest_setpoints\.ros__parameters\.signal_set: no value '
+                              r'\(null\)'),
+    'setpoints: no ros__parameters': (SETPOINTS, 'hydrotest_setpoints:\n  dt: 1.0e-4\n', [],
+                                      r'{file}: hydrotest_setpoints\.dt: a value outside '
+                                      r'ros__parameters'),
+    'recorder: string for a boolean': (RECORDER, _section('hydrotest_recorder',
+                                                          'overwrite: "yes"'), [],
+                                       r"{file}: hydrotest_recorder\.ros__parameters\.overwrite = "
+                                       r"'yes': wrong type for /hydrotest_recorder \(a string\); "
+                                       r'allowed: a boolean$'),
+    'recorder: unknown node-qualified -p': (RECORDER, None, ['-p', 'hydrotest_recorder:bag:=x'],
+                                            r"-p hydrotest_recorder:bag:=x: unknown parameter "
+                                            r"'bag' of /hydrotest_recorder; known: bag_path, "),
+    'player: rate out of range': (PLAYER, None, ['-p', 'rate:=-1.0'],
+                                  r'-p rate:=-1\.0: out of range for /hydrotest_player; allowed: '
+                                  r'a float in \[0, 1000\]$'),
+    'player: malformed -p': (PLAYER, None, ['-p', 'rate=2.0'],
+                             r'-p rate=2\.0: not a parameter rule NAME:=VALUE'),
+}
+
+
+# Keys that another node of the same process might take: refused once all nodes are built,
+# so the constructors' log lines come first.
+LATE = {
+    'controller: unknown key in /**': (CONTROLLER, '/**:\n  ros__parameters:\n    dt: 1.0e-4\n', [],
+                                       r"{file}: /\*\*\.ros__parameters\.dt = 0\.0001: unknown "
+                                       r"parameter 'dt' of /hydrotest_controller; known: "
+                                       r'bandwidth_hz, case, .*rig, '),
+    'recorder: unknown plain -p': (RECORDER, None,
+                                   ['-p', 'bag_path:={bag}', '-p', 'overwrites:=true'],
+                                   r"-p overwrites:=true: unknown parameter 'overwrites' of "
+                                   r"/hydrotest_recorder \(did you mean 'overwrite'\?\)"),
+    'player: unknown plain -p': (PLAYER, None, ['-p', 'bag_path:={reference}', '-p', 'rates:=2.0'],
+                                 r"-p rates:=2\.0: unknown parameter 'rates' of /hydrotest_player "
+                                 r"\(did you mean 'rate'\?\)"),
+    'controller: -p for a node it lacks': (CONTROLLER, None, ['-p', 'hydrotest_controler:case:=IV'],
+                                           r'-p hydrotest_controler:case:=IV: no node '
+                                           r'/hydrotest_controler in this process \(nodes: '
+                                           r"/hydrotest_controller\) \(did you mean "
+                                           r"'/hydrotest_controller'\?\)$"),
+}
+
+
+@pytest.mark.parametrize('case', [*CASES, *LATE])
+def test_node_refuses_bad_parameters_in_one_line(processes, tmp_path, case):
+    (package, executable), text, extra, message = CASES.get(case) or LATE[case]
+    paths = {'file': tmp_path / 'params.yaml', 'rig': tmp_path / 'broken_rig.yaml',
+             'bag': tmp_path / 'bag', 'reference': REFERENCE}
+    paths['rig'].write_text(RIG.replace('value: 21.0e6', 'value: -21.0e6', 1))
+    args = ['--params-file', str(paths['file'])] if text is not None else []
+    if text is not None:
+        paths['file'].write_text(text)
+    extra = [a.format(**paths) for a in extra]
+    proc = processes.start('hydrotest', 'run', package, executable, '--ros-args', *args, *extra)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 or case in LATE, err
+    assert 'Traceback' not in err and lines[-1].startswith('[ERROR] '), err
+    expected = message.format(**{k: re.escape(str(p)) for k, p in paths.items()})
+    assert re.match(r'\[ERROR\] \w+: ' + expected, lines[-1]), lines[-1]
+
+
+def test_the_player_takes_a_plain_rule_for_its_setpoint_node(processes):
+    """-p expected_subscribers is the setpoint node's parameter, not the player's."""
+    proc = processes.start('hydrotest', 'run', *PLAYER, '--ros-args', '-p',
+                           f'bag_path:={REFERENCE}', '-p', 'mode:=setpoints',
+                           '-p', 'expected_subscribers:=3')
+    for line in proc.stderr:
+        if '[hydrotest_player_setpoints]: ' in line:
+            break
+    time.sleep(1.0)
+    assert proc.poll() is None, proc.stderr.read()
+
+
+def test_the_shipped_plant_config_starts_the_plant(processes):
+    proc = processes.start('hydrotest', 'run', *PLANT, '--ros-args', '--params-file',
+                           str(PLANT_CONFIG))
+    for line in proc.stderr:
+        if '[hydrotest_plant]: rig ' in line:
+            break
+    time.sleep(1.0)  # spinning (a SIGINT within milliseconds of the start can crash rclpy)
+    assert proc.poll() is None, proc.stderr.read()
+    processes.stop_all()
+    assert proc.returncode == 0
+
+
+@pytest.fixture
+def stub_prefix(tmp_path):
+    """An ament prefix whose node executables only append their name to started.txt."""
+    prefix, started = tmp_path / 'stubs', tmp_path / 'started.txt'
+    for package, executable in EXECUTABLES:
+        (prefix / 'share' / 'ament_index' / 'resource_index' / 'packages').mkdir(
+            parents=True, exist_ok=True)
+        (prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / package).touch()
+        stub = prefix / 'lib' / package / executable
+        stub.parent.mkdir(parents=True, exist_ok=True)
+        stub.write_text(f'#!/bin/sh\necho {package}/{executable} >> {started}\n')
+        stub.chmod(0o755)
+    return prefix, started
+
+
+def _up(ros_env: dict, prefix: Path, *args: str) -> subprocess.CompletedProcess:
+    """`hydrotest up ARGS` with the stubs first in the ament index (the CLI module itself: the
+    `hydrotest` script would source the workspace environment again, without the stubs)."""
+    env = {**ros_env, 'AMENT_PREFIX_PATH': f'{prefix}{os.pathsep}{ros_env["AMENT_PREFIX_PATH"]}'}
+    return subprocess.run([sys.executable, '-m', 'hydrotest_bringup.cli', 'up', *args], env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_up_with_a_broken_rig_file_starts_no_node(ros_env, tmp_path, stub_prefix):
+    prefix, started = stub_prefix
+    rig = tmp_path / 'broken.yaml'
+    rig.write_text(RIG.replace('value: 21.0e6', 'value: -21.0e6', 1))
+    # the `make demo` command line, with the broken rig
+    proc = _up(ros_env, prefix, '--rig', str(rig), '--case', 'II', '--signal-set', 'standard',
+               '--dt', '1e-4', '--time-mode', 'lockstep', '--bag', str(tmp_path / 'demo'),
+               '--overwrite')
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f'hydrotest up: {rig}: hydraulics.supply_pressure: value -21000000.0 Pa out of range '
+        f'(allowed: > 0)']
+    assert not started.exists() and not (tmp_path / 'demo').exists()
+
+
+def test_up_with_a_good_configuration_starts_the_nodes(ros_env, tmp_path, stub_prefix):
+    """The control of the test above: the stubs do record being started."""
+    prefix, started = stub_prefix
+    proc = _up(ros_env, prefix, '--bag', str(tmp_path / 'demo'), '--timeout-s', '20')
+    assert proc.returncode != 0  # the stubs exit at once: the graph cannot complete
+    assert sorted(started.read_text().split()) == sorted(f'{p}/{e}' for p, e in EXECUTABLES)

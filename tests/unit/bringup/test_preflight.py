@@ -1,0 +1,119 @@
+"""`hydrotest up` preflight: a bad configuration is one message naming file or option, key and
+range."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from hydrotest_bringup.graph import GraphConfig
+from hydrotest_bringup.preflight import PreflightError, preflight
+from hydrotest_model import nominal_rig_path
+from hydrotest_setpoints import signal_set_path
+
+RIG = Path(nominal_rig_path('nominal_l8')).read_text()
+SIGNALS = Path(signal_set_path('standard')).read_text()
+
+
+def _file(tmp_path: Path, name: str, text: str) -> str:
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+PARAMS_FILE = ('hydrotest_plant:\n  ros__parameters:\n    substeps: 4\n'
+               'hydrotest_controller:\n  ros__parameters:\n    bandwidth_hz: 15.0\n'
+               '/**:\n  ros__parameters:\n    use_sim_time: false\n')
+
+
+def test_the_demo_configuration_passes(tmp_path):
+    preflight(GraphConfig(bag=tmp_path / 'bag'))
+    preflight(GraphConfig(rig='nominal_l6', case='IV', signal_set='large', bag=None,
+                          time_mode='wall'))
+    preflight(GraphConfig(bag=None, params_file=Path(_file(tmp_path, 'p.yaml', PARAMS_FILE))))
+
+
+# case: (GraphConfig changes, with {rig}/{set} as broken files' paths; message after 'FILE: ')
+BAD = {
+    'rig value out of range': ({'rig': '{rigfile}'},
+                               r'{rigfile}: hydraulics\.supply_pressure: value -21000000\.0 Pa out '
+                               r'of range \(allowed: > 0\)$'),
+    'rig file is not a rig': ({'rig': 'nominal_l10'}, r'nominal_l10: neither a shipped rig '
+                                                      r'\(nominal_l6, nominal_l8\) nor a rig file'),
+    'signal set NaN': ({'signal_set': '{set}'},
+                       r"{set}: signals\[0\] \('xyz_bursts'\)\.components\[0\]\.frequency_hz = "
+                       r'nan: out of range; allowed: \(0, 1000\] Hz$'),
+    'signal set missing': ({'signal_set': 'huge'}, r'huge: cannot read signal set: No such file'),
+    'unknown signal': ({'signal': 'xyz_burst'}, r"standard\.yaml: no signal 'xyz_burst'; signals: "
+                                                r"\['xyz_bursts', "),
+    'unknown case': ({'case': 'V'}, r'--case V: allowed: I, II, III, IV$'),
+    'unknown time mode': ({'time_mode': 'sim'}, r"parameter time_mode: 'sim' is not one of "
+                                                r"\['lockstep', 'wall'\]"),
+    'dt out of range': ({'dt': 1.0}, r'--dt 1\.0: out of range for /hydrotest_plant; allowed: a '
+                                     r'float in \[1e-06, 0\.01\] s$'),
+    'dt NaN': ({'dt': float('nan')}, r'--dt nan: out of range for /hydrotest_plant'),
+    'bandwidth out of range': ({'bandwidth_hz': 0.0}, r'--bandwidth-hz 0\.0: out of range for '
+                                                      r'/hydrotest_controller; allowed: a float in '
+                                                      r'\[0\.1, 500\] Hz$'),
+    'negative duration': ({'duration_s': -1.0}, r'--duration-s -1\.0: out of range for '
+                                                r'/hydrotest_setpoints; allowed: a float in '
+                                                r'\[0, 3600\] s$'),
+    'wall rate out of range': ({'wall_rate_hz': 1e6}, r'--wall-rate-hz 1000000\.0: out of range '
+                                                      r'for /hydrotest_plant'),
+    'bag exists': ({'bag': '{bag}', 'overwrite': False},
+                   r'--bag {bag}: exists \(use --overwrite to replace it\)$'),
+    'signal beyond the rig': ({'signal_set': '{large}'},
+                              r'reference outside the envelope of rig nominal_l8 \(\d+ '
+                              r'violations\): - '),
+    'params file syntax': ({'params_file': '{syntax}'},
+                           r"{syntax}: not valid YAML: line 4, column 1: expected ',' or '\]'"),
+    'params file section for no node': ({'params_file': '{nonode}'},
+                                        r'{nonode}: hydrotest_plnt\.ros__parameters\.substeps = 4: '
+                                        r'section /hydrotest_plnt is for no node of the graph '
+                                        r'\(nodes: /hydrotest_plant, .*\) \(did you mean '
+                                        r"'/hydrotest_plant'\?\)$"),
+    'params file unknown key': ({'params_file': '{unknown}'},
+                                r'{unknown}: hydrotest_plant\.ros__parameters\.substep = 4: '
+                                r"unknown parameter 'substep' of /hydrotest_plant \(did you "
+                                r"mean 'substeps'\?\); known: "),
+    'params file wildcard key a node lacks': ({'params_file': '{wild}'},
+                                              r"{wild}: /\*\*\.ros__parameters\.dt = 0\.0001: "
+                                              r"unknown parameter 'dt' of /hydrotest_controller"),
+    'params file value out of range': ({'params_file': '{range}'},
+                                       r'{range}: hydrotest_controller\.ros__parameters\.'
+                                       r'bandwidth_hz = 1000\.0: out of range for '
+                                       r'/hydrotest_controller; allowed: a float in '
+                                       r'\[0\.1, 500\] Hz$'),
+    'params file overrides an option badly': ({'params_file': '{rig}'},
+                                              r'{rigfile}: hydraulics\.supply_pressure: value '
+                                              r'-21000000\.0 Pa out of range'),
+}
+
+
+@pytest.mark.parametrize('case', list(BAD))
+def test_bad_configuration_is_refused_before_start(tmp_path, case):
+    changes, message = BAD[case]
+    section = 'hydrotest_{}:\n  ros__parameters:\n    {}\n'.format
+    paths = {'rig': _file(tmp_path, 'broken_rig.yaml',
+                          RIG.replace('value: 21.0e6', 'value: -21.0e6', 1)),
+             'set': _file(tmp_path, 'broken_set.yaml',
+                          SIGNALS.replace('frequency_hz: 12.0', 'frequency_hz: .nan', 1)),
+             'large': _file(tmp_path, 'large_set.yaml',
+                            SIGNALS.replace('amplitude_scale: 1.0', 'amplitude_scale: 50.0', 1)),
+             'syntax': _file(tmp_path, 'syntax.yaml', section('plant', 'dt: [1.0e-4')),
+             'nonode': _file(tmp_path, 'nonode.yaml', section('plnt', 'substeps: 4')),
+             'unknown': _file(tmp_path, 'unknown.yaml', section('plant', 'substep: 4')),
+             'wild': _file(tmp_path, 'wild.yaml', '/**:\n  ros__parameters:\n    dt: 1.0e-4\n'),
+             'range': _file(tmp_path, 'range.yaml', section('controller', 'bandwidth_hz: 1.0e3')),
+             'bag': str(tmp_path)}
+    paths['rigfile'] = paths['rig']
+    paths['rig'] = _file(tmp_path, 'rig_params.yaml', section('plant', f'rig: {paths["rig"]}'))
+    changes = {key: (Path(value.format(**paths)) if key in ('bag', 'params_file')
+                     else value.format(**paths))
+               if isinstance(value, str) else value for key, value in changes.items()}
+    with pytest.raises(PreflightError) as info:
+        preflight(GraphConfig(**{'bag': None, **changes}))
+    expected = message.format(**{key: re.escape(path) for key, path in paths.items()})
+    assert re.search(expected, str(info.value)), str(info.value)
+    assert '\n' not in str(info.value)
