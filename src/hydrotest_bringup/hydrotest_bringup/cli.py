@@ -36,7 +36,8 @@ def _up(args: argparse.Namespace) -> int:
                       bandwidth_hz=args.bandwidth_hz,
                       time_mode=args.time_mode, wall_rate_hz=args.wall_rate_hz,
                       bag=None if args.no_record else Path(args.bag), overwrite=args.overwrite,
-                      layout=Layout(args.layout), timeout_s=args.timeout_s)
+                      layout=Layout(args.layout), timeout_s=args.timeout_s,
+                      params_file=Path(args.params_file) if args.params_file else None)
     try:
         preflight(cfg)  # before any process starts
     except PreflightError as exc:
@@ -47,6 +48,8 @@ def _up(args: argparse.Namespace) -> int:
           f'{result.real_time_factor:.3f} ({cfg.layout.value}, {cfg.time_mode})')
     print('per step [us]: ' + ', '.join(f'{phase} {us:.1f}'
                                         for phase, us in result.us_per_step.items()))
+    print('CPU per step [us]: ' + ', '.join(f'{name} {us:.1f}'
+                                            for name, us in result.cpu_us_per_step.items()))
     if result.bag is not None:
         print_bag_grades(result.bag)
     return 0
@@ -145,11 +148,15 @@ def build_parser() -> argparse.ArgumentParser:
                     help='closed-loop triple pole [Hz]')
     up.add_argument('--time-mode', default='lockstep', choices=['lockstep', 'wall'])
     up.add_argument('--wall-rate-hz', type=float, default=1000.0)
-    up.add_argument('--layout', default='processes', choices=['processes', 'composed'])
+    up.add_argument('--layout', default='processes', choices=['processes', 'loop', 'composed'],
+                    help='processes: one per node; loop: plant + controller in one; '
+                    'composed: all in one')
     up.add_argument('--bag', default='bags/up', help='bag directory to record to')
     up.add_argument('--overwrite', action='store_true', help='replace an existing bag')
     up.add_argument('--no-record', action='store_true', help='run without the recorder')
     up.add_argument('--timeout-s', type=float, default=600.0)
+    up.add_argument('--params-file', help='ROS parameter YAML for the nodes (sections by node '
+                    'name, e.g. hydrotest_plant: limits), given to every node')
     up.set_defaults(func=_up)
 
     play = verbs.add_parser('play', help='replay a bag on its topics (like ros2 bag play)')
