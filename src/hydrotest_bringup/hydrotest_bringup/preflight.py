@@ -36,12 +36,10 @@ from hydrotest_bringup.graph import (
 )
 from hydrotest_bringup.monitor import NODE_NAMES
 from hydrotest_controller.cases import Case
-from hydrotest_model.envelope import require_within_envelope
-from hydrotest_model.rig import resolve_rig
 from hydrotest_plant.config import plant_config
 from hydrotest_ros.parameter_sources import ParameterFileError, Source, parameter_sources
 from hydrotest_ros.parameters import ParameterError
-from hydrotest_setpoints.setpoint_node import reference_samples
+from hydrotest_setpoints.setpoint_node import checked_reference, reference_samples
 
 NODE_MODULES = {
     PLANT: 'hydrotest_plant.plant_node',
@@ -74,8 +72,7 @@ def preflight(cfg: GraphConfig) -> None:
                              f'{", ".join(Case.__members__)}')
     try:
         plant_config(values[PLANT])
-        require_within_envelope(resolve_rig(values[SETPOINTS]['rig']),
-                                reference_samples(values[SETPOINTS]))
+        checked_reference(values[SETPOINTS], reference_samples(values[SETPOINTS]))
     except (ValueError, LookupError, OSError) as exc:  # the nodes' CONFIG_ERRORS
         raise PreflightError(' '.join(str(exc).split())) from None
 

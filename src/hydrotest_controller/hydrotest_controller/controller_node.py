@@ -67,11 +67,20 @@ PARAMS = (
           'zero before the ramp to rest [s]', 1e-3, 10.0),
     Param('hold_min_duration_s', 0.2, 'shortest ramp to rest at home in a hold [s]',
           0.01, 600.0),
-    Param('hold_max_velocity', 0.5, 'peak speed of the ramp to rest (m/s; rad/s for angles)',
-          1e-4, 10.0),
-    Param('hold_max_acceleration', 20.0, 'peak acceleration of the ramp to rest '
-          '(m/s^2; rad/s^2 for angles)', 1e-3, 1000.0),
+    Param('hold_max_velocity', 0.5, 'peak speed of the ramp to rest [m/s] (rad/s for the '
+          'angles)', 1e-4, 10.0),
+    Param('hold_max_acceleration', 20.0, 'peak acceleration of the ramp to rest [m/s^2] '
+          '(rad/s^2 for the angles)', 1e-3, 1000.0),
 )
+
+
+def parse_case(name: str) -> Case:
+    """The Case of parameter `case` (ValueError naming the allowed ones)."""
+    try:
+        return Case[name]
+    except KeyError:
+        raise ValueError(f'parameter case: {name!r} is not one of '
+                         f'{[c.name for c in Case]}') from None
 
 
 class ControllerNode(Node):
@@ -84,11 +93,7 @@ class ControllerNode(Node):
         super().__init__('hydrotest_controller')
         link = link or LocalLink()
         self.cfg = cfg = declare(self, PARAMS)
-        try:
-            case = Case[cfg['case']]
-        except KeyError:
-            raise ValueError(f"parameter case: {cfg['case']!r} is not one of "
-                             f'{[c.name for c in Case]}') from None
+        case = parse_case(cfg['case'])
         gains = Gains.triple_pole(2.0 * np.pi * cfg['bandwidth_hz'])
         self.law = ControlLaw(resolve_rig(cfg['rig']), case, gains)
         self.n_act = n = self.law.n_actuators

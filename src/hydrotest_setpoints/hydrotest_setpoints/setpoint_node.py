@@ -55,6 +55,13 @@ PARAMS = (
 )
 
 
+def checked_reference(values: dict, samples: np.ndarray) -> np.ndarray:
+    """`samples` (n, 4, 6), if the rig of the parameter values can follow them (else
+    hydrotest_model.envelope.EnvelopeError, a ValueError)."""
+    require_within_envelope(resolve_rig(values['rig']), samples)
+    return samples
+
+
 def reference_samples(values: dict) -> np.ndarray:
     """The sampled reference (n_steps, 4, 6) for the node's parameter values."""
     name = values['signal_set']
@@ -77,8 +84,8 @@ class SetpointNode(Node):
                  samples: np.ndarray | None = None, **kwargs) -> None:
         super().__init__(node_name, **kwargs)
         self.cfg = declare(self, PARAMS)
-        self.samples = reference_samples(self.cfg) if samples is None else samples
-        require_within_envelope(resolve_rig(self.cfg['rig']), self.samples)
+        self.samples = checked_reference(
+            self.cfg, reference_samples(self.cfg) if samples is None else samples)
         self._dt_ns = round(self.cfg['dt'] * 1e9)
         self._chunk_pub = self.create_publisher(SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS)
         self._setpoint_pub = self.create_publisher(Setpoint, SETPOINT, CONTROL_QOS)
