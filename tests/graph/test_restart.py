@@ -1,0 +1,474 @@
+"""Restart safety (issue "Safety and bad input"): a node killed mid-run, the graph resumes safely.
+
+1. The controller is killed (SIGKILL) mid-run in wall mode, the table moving: the plant's
+   watchdog stops the rig within command_timeout_s (+ a generous margin), the valves go to
+   null and stay there; a new controller answers again, but nothing is driven before the
+   arm service is called; arming gives HOLD and the controller brings the table to rest at
+   home.
+2. The plant is killed (SIGKILL) and restarted while the controller and the setpoint node
+   run: the new plant publishes nothing before it is armed, then starts at step 0, and the
+   controller takes that as a new run (answers it, rejects nothing).
+
+tests/graph/nodes/restart_watch.py reports states, commands and the nodes' status as JSON
+lines stamped with time.monotonic() (the same clock as here); trigger.py calls the arm
+service. Each scenario runs twice:
+
+- dds='default': the project's Fast DDS profile. A SIGKILLed node's readers stay matched
+  until its participant lease expires (Fast DDS default 20 s); every sample published
+  meanwhile on a reliable KEEP_ALL control topic (CONTROL_QOS) waits for the dead reader's
+  acknowledgement, and ~5000 samples on (5 s at 1 kHz: Fast DDS's default max_samples)
+  publish() raises "Failed to publish: cannot publish data", which ends the publishing
+  node: the plant (table_state) after a killed controller, the controller (valve_command)
+  after a killed plant. A bug of the nodes: xfail (strict, raises=NodeDiedError), so the
+  mark fails the test once the bug is fixed.
+- dds='short_lease': the same profile with a 2 s participant lease: the dead reader is
+  dropped before the writer's history fills, and every safety check below runs.
+
+A second bug (FIRST_COMMAND_BUG, its own xfail test: the plant stalls on its first command)
+makes the watchdog stop many wall-mode start-ups on a busy machine in their first steps;
+scenario 1 starts the plant again until one stays ACTIVE.
+"""
+from __future__ import annotations
+
+import json
+import re
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hydrotest_model.rig import resolve_rig
+
+# Wall-time scheduling on a shared 2-core machine is noisy: a run that a neighbour delays
+# (a watchdog trip before the kill, a command gap after the re-arm) is retried, twice.
+pytestmark = [pytest.mark.graph, pytest.mark.flaky(reruns=2, reruns_delay=1)]
+
+TIMEOUT_S = 0.02           # the plant's watchdog (command_timeout_s)
+MARGIN_S = 0.5             # generous: these machines are noisy
+ARM = '/hydrotest/arm'
+ACTIVE, HOLD, STOPPED = 0, 1, 2
+NULL_SPOOL_M = 1e-12       # "valves at null": max |x_v| [m]; running, 1e-6 at rest to 1e-4
+                           # in the test; nulled, it decays (valve bandwidth) to ~1e-300
+MOVING_STEP = 2500         # the kill comes in the test signal's first burst (x, 1.7 mm,
+MOVING_SPEED = 0.02        # up to 0.13 m/s from step ~1200) while the table moves [m/s]
+PLANT_STARTS = 5           # tries at a plant start that the watchdog leaves ACTIVE
+RING_S = 0.5               # stopped mid-motion, the table rings on its oil columns (x
+RING_GROWTH = 1.5          # +/- 0.4 mm, 30-70 mm/s, decaying over seconds) and sags (bypass
+                           # leak, ~35 um per wall s): its speed later must not exceed (x
+                           # RING_GROWTH for the 50-step sampling) the first RING_S after the trip
+REST_POSITION_M = 1e-5     # at rest at home: max |x, y, z - home|; measured 0.1-0.5 um
+                           # once the ramp has ended, the hold starting 1.2-1.4 mm off home
+REST_ANGLE_RAD = 1e-5      # max |phi, theta, psi|; measured < 0.5 urad
+REST_SPEED = 5e-5          # m/s and rad/s: the speed falls through it ~0.3 s after the ramp
+                           # and on to < 1 um/s; in the hold (ring-down, ramp) up to 40 mm/s
+REST_FOR_S = 1.0           # ... without a break for this long (1000 steps)
+REST_WITHIN_S = 30.0       # wall time from the arm (measured 2-3 s)
+DURATION_S = '10.0'        # rig time of the test signal: 100 s of wall time, longer than
+TOTAL_STEPS = '100000'     # a scenario (the reference is 100 chunks, 19 MB)
+HOME = resolve_rig('nominal_l8').x1_home
+LEASE = """
+      <builtin>
+        <discovery_config>
+          <leaseDuration><sec>2</sec></leaseDuration>
+          <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>"""
+FIRST_STEPS = 20           # the first steps of a wall-mode run, each reported ...
+FIRST_STEPS_GAP_S = 0.005  # ... not this much later than the one before (1 ms period)
+FIRST_COMMAND_BUG = (
+    'the plant warms plant.step up with a writable array but receives read-only ones '
+    '(np.frombuffer views from cdr.decode): the wall tick that applies the first command '
+    'loads another numba specialization (7-13 ms here, 1 ms period; 2-5 ms at most with a '
+    'read-only warm-up), and on a busy machine the watchdog counts that stall as command '
+    'age: "limit command_staleness at step 2: 0.0296 s > 0.02 s -> stop"')
+BUG = ('a SIGKILLed reader stays matched until its participant lease expires (20 s); after '
+       '~5000 unacknowledged samples on a KEEP_ALL control topic publish() raises and the '
+       'publishing node exits')
+
+
+class NodeDiedError(AssertionError):
+    """A node of the graph under test exited (its log tail is in the message)."""
+
+
+class Node:
+    """A started process whose stdout and stderr are drained into lists (no full pipe
+    blocks it, and its log is at hand when it dies)."""
+
+    def __init__(self, name: str, proc: subprocess.Popen) -> None:
+        self.name, self.proc = name, proc
+        self.out: list[str] = []
+        self.err: list[str] = []
+        for stream, lines in ((proc.stdout, self.out), (proc.stderr, self.err)):
+            threading.Thread(target=lambda s=stream, b=lines: b.extend(s), daemon=True).start()
+
+    def check_alive(self) -> None:
+        if self.proc.poll() is not None:
+            time.sleep(0.2)  # let the drain threads read the last lines
+            raise NodeDiedError(f'{self.name} exited with {self.proc.returncode}; its log '
+                                f'ends:\n' + ''.join(self.err[-25:]))
+
+    def log(self) -> str:
+        return ''.join(self.err)
+
+
+class Watch:
+    """The JSON lines of restart_watch.py, kept in order; wait_for checks the nodes alive."""
+
+    def __init__(self, proc: subprocess.Popen, nodes: list[Node], copy: Path) -> None:
+        self.records: list[dict] = []
+        self.nodes = nodes
+        self._new = threading.Condition()
+        threading.Thread(target=self._read, args=(proc, copy), daemon=True).start()
+
+    def _read(self, proc: subprocess.Popen, copy: Path) -> None:
+        with copy.open('w') as out:   # kept in the test's tmp_path, for a look afterwards
+            for line in proc.stdout:
+                out.write(line)
+                with self._new:
+                    self.records.append(json.loads(line))
+                    self._new.notify_all()
+
+    def check_alive(self) -> None:
+        for node in self.nodes:
+            node.check_alive()
+
+    def wait_for(self, event: str, after: float, timeout_s: float, what: str,
+                 predicate=lambda r: True) -> dict:
+        """The first `event` record stamped after `after` that satisfies `predicate`."""
+        deadline, index = time.monotonic() + timeout_s, 0
+        while True:
+            with self._new:
+                while index < len(self.records):
+                    record = self.records[index]
+                    index += 1
+                    if record['event'] == event and record['t'] > after and predicate(record):
+                        return record
+                self._new.wait(timeout=0.1)
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise AssertionError(f'{what}: not within {timeout_s} s')
+
+    def wait_sustained(self, event: str, after: float, timeout_s: float, for_s: float,
+                       what: str, predicate) -> dict:
+        """The first `event` record after `after` from which on every record satisfies
+        `predicate` for `for_s` seconds."""
+        deadline, index, since = time.monotonic() + timeout_s, 0, None
+        while True:
+            with self._new:
+                while index < len(self.records):
+                    record = self.records[index]
+                    index += 1
+                    if record['event'] != event or record['t'] <= after:
+                        continue
+                    if not predicate(record):
+                        since = None
+                    elif since is None:
+                        since = record
+                    elif record['t'] - since['t'] >= for_s:
+                        return since
+                self._new.wait(timeout=0.1)
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise AssertionError(f'{what} for {for_s} s: not within {timeout_s} s')
+
+    def sleep(self, seconds: float) -> None:
+        """Wait, checking the nodes alive."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.check_alive()
+            time.sleep(min(0.1, max(0.0, end - time.monotonic())))
+
+    def between(self, event: str, t0: float, t1: float = float('inf'),
+                name: str | None = None) -> list[dict]:
+        with self._new:
+            return [r for r in self.records if r['event'] == event and t0 < r['t'] <= t1
+                    and (name is None or r['name'] == name)]
+
+
+@pytest.fixture(params=[
+    pytest.param('default', marks=pytest.mark.xfail(raises=NodeDiedError, strict=True, reason=BUG)),
+    'short_lease'])
+def dds(request, ros_env, tmp_path) -> str:
+    """The Fast DDS profile of the graph: the project's, or the same with a 2 s lease."""
+    if request.param == 'short_lease':
+        profile = Path(ros_env['FASTRTPS_DEFAULT_PROFILES_FILE']).read_text()
+        assert profile.count('<rtps>') == 1
+        path = tmp_path / 'fastdds_short_lease.xml'
+        path.write_text(profile.replace('<rtps>', '<rtps>' + LEASE))
+        ros_env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(path)
+    return request.param
+
+
+def _plant(processes, auto_arm: bool) -> Node:
+    return Node('plant', processes.start(
+        'hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
+        '-p', 'time_mode:=wall', '-p', 'wall_rate_hz:=1000.0',
+        '-p', f'command_timeout_s:={TIMEOUT_S}', '-p', f'auto_arm:={str(auto_arm).lower()}',
+        '-p', 'expected_subscribers:=2'))   # the controller and the watcher
+
+
+def _controller(processes) -> Node:
+    return Node('controller', processes.start('hydrotest', 'run', 'hydrotest_controller',
+                                              'controller'))
+
+
+def _setpoints(processes, subscribers: int = 2) -> Node:
+    return Node('setpoints', processes.start('hydrotest', 'run', 'hydrotest_setpoints',
+                                             'setpoints', '--ros-args',
+                                             '-p', f'duration_s:={DURATION_S}',
+                                             '-p', f'expected_subscribers:={subscribers}'))
+
+
+def _whole_reference(watch: Watch, after: float, what: str) -> dict:
+    """The first controller status after `after` that has the whole reference."""
+    return watch.wait_for('status', after, 120, what,
+                          lambda r: r['name'] == 'hydrotest: controller'
+                          and r['values']['reference_steps'] == TOTAL_STEPS)
+
+
+def _kill(node: Node) -> float:
+    """SIGKILL the node, wait for it; the time of the kill."""
+    t = time.monotonic()
+    node.proc.send_signal(signal.SIGKILL)
+    node.proc.wait(timeout=10)
+    return t
+
+
+def _arm(processes, watch: Watch) -> dict:
+    trigger = processes.start_node_script('trigger', ARM, '30')
+    out, err = trigger.communicate(timeout=60)
+    watch.check_alive()
+    assert trigger.returncode == 0, err
+    return json.loads(out)
+
+
+def _plant_status(watch: Watch, t0: float, t1: float = float('inf')) -> list[dict]:
+    return watch.between('status', t0, t1, name='hydrotest: plant')
+
+
+def _at_rest(state: dict) -> bool:
+    error = np.abs(np.asarray(state['position']) - HOME)
+    return bool(error[:3].max() < REST_POSITION_M and error[3:].max() < REST_ANGLE_RAD
+                and state['speed'] < REST_SPEED and state['rate'] < REST_SPEED)
+
+
+def _controller_with_reference(processes, tmp_path,
+                               first: int = 0) -> tuple[Watch, list[Node], Node]:
+    """Controller, setpoints and watcher; (watch, nodes, controller) once the controller
+    holds the whole reference. A plant started together with them runs from its first chunk
+    on while the controller still checks the burst of chunks (~3 ms each) and answers late:
+    a start-up watchdog trip that is not what these tests are about."""
+    controller = _controller(processes)
+    nodes = [controller, _setpoints(processes, subscribers=1)]
+    watch = Watch(processes.start_node_script('restart_watch', '50', str(first)), nodes,
+                  tmp_path / 'watch.jsonl')
+    _whole_reference(watch, 0.0, 'the reference in the controller')
+    return watch, nodes, controller
+
+
+def _moving(state: dict) -> bool:
+    return state['step'] >= MOVING_STEP and state['speed'] > MOVING_SPEED
+
+
+# not strict: a fixed plant (2-5 ms) comes close to FIRST_STEPS_GAP_S
+@pytest.mark.xfail(strict=False, reason=FIRST_COMMAND_BUG)
+def test_the_first_command_does_not_stall_the_plant(processes, tmp_path):
+    watch, nodes, _ = _controller_with_reference(processes, tmp_path, first=FIRST_STEPS)
+    start = time.monotonic()
+    nodes.append(_plant(processes, auto_arm=True))
+    reached = watch.wait_for('state', start, 180, 'the plant running 1000 steps',
+                             lambda r: r['step'] >= 1000)
+    states = watch.between('state', start, reached['t'])
+    early = [s for s in states if s['step'] < FIRST_STEPS]
+    assert [s['step'] for s in early] == list(range(FIRST_STEPS)), early
+    gaps = np.diff([s['t'] for s in early])
+    print(f'first {FIRST_STEPS} states: largest gap {gaps.max() * 1e3:.1f} ms after step '
+          f'{early[int(np.argmax(gaps))]["step"]}, median {np.median(gaps) * 1e3:.2f} ms')
+    assert gaps.max() < FIRST_STEPS_GAP_S, f'a {gaps.max() * 1e3:.1f} ms stall'
+    left = [s for s in states if s['supervisor'] != ACTIVE]
+    assert not left, (left[:1], _plant_status(watch, start, reached['t'])[-1:])
+
+
+def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, dds, tmp_path):
+    watch, nodes, controller = _controller_with_reference(processes, tmp_path)
+    # the test running: ACTIVE, the table moving, every state answered. A plant stopped
+    # by its watchdog before (FIRST_COMMAND_BUG at step 2, or a command gap on a busy
+    # machine) is stopped with SIGINT and started again (the controller takes its step 0
+    # as a new run), up to PLANT_STARTS times
+    for attempt in range(PLANT_STARTS):
+        start = time.monotonic()
+        plant = _plant(processes, auto_arm=True)
+        nodes.append(plant)
+        moving = watch.wait_for('state', start, 180, 'the table moving, or a trip',
+                                lambda r: r['supervisor'] != ACTIVE or _moving(r))
+        if moving['supervisor'] == ACTIVE:
+            break
+        reasons = [r['values']['supervisor_reason'] for r in _plant_status(watch, start)]
+        print(f'[{dds}] plant start {attempt + 1}: stopped at step {moving["step"]} '
+              f'{reasons[-1:]}')
+        nodes.remove(plant)
+        plant.proc.send_signal(signal.SIGINT)
+        plant.proc.wait(timeout=30)
+    else:
+        raise AssertionError(f'{PLANT_STARTS} plant starts stopped by the watchdog before '
+                             f'the table moved (FIRST_COMMAND_BUG, or a busy machine)')
+    before = time.monotonic()
+    running = watch.between('state', start, before)
+    assert {s['supervisor'] for s in running} == {ACTIVE}, running[-3:]
+    commands = watch.between('command', before - 0.5, before)
+    assert commands and min(c['max_abs'] for c in commands) > 0.0, commands[-3:]
+    spool_before = max(s['spool'] for s in running[-5:])
+    trips_before = max([int(s['values']['watchdog_trips']) for s in
+                        _plant_status(watch, start, before)] + [0])
+
+    # kill the controller: the watchdog stops the rig within its timeout (+ margin)
+    killed_at = _kill(controller)
+    nodes.remove(controller)
+    trip = watch.wait_for('state', killed_at, 10, 'a STOPPED state after the kill',
+                          lambda r: r['supervisor'] != ACTIVE)
+    assert trip['supervisor'] == STOPPED, trip
+    latency = trip['t'] - killed_at
+    assert latency < TIMEOUT_S + MARGIN_S, latency
+    status = watch.wait_for('status', killed_at, 10, 'the watchdog trip on /diagnostics',
+                            lambda r: int(r['values'].get('watchdog_trips', 0)) > trips_before)
+    assert status['t'] - killed_at < TIMEOUT_S + MARGIN_S, status
+    assert status['level'] == 2, status  # ERROR
+    assert status['values']['supervisor'] == 'stopped', status
+    assert 'command_staleness' in status['values']['supervisor_reason'], status
+    print(f'[{dds}] kill at step {moving["step"]} (speed {moving["speed"]:.3f} m/s, '
+          f'|spool| up to {spool_before:.2e} m) '
+          f'-> STOPPED state {latency * 1e3:.0f} ms (step {trip["step"]}), -> /diagnostics '
+          f'{(status["t"] - killed_at) * 1e3:.0f} ms: {status["values"]["supervisor_reason"]}')
+
+    # a new controller: commands arrive again (null: the states say STOPPED), nothing moves
+    watch.sleep(0.5)
+    restarted_at = time.monotonic()
+    controller = _controller(processes)
+    nodes.append(controller)
+    _whole_reference(watch, restarted_at, 'the reference in the new controller')
+    first = watch.wait_for('command', restarted_at, 10, 'a command of the new controller')
+    watch.sleep(1.0)
+    seen_at = time.monotonic()
+    commands = watch.between('command', first['t'], seen_at)
+    assert len(commands) >= 5 and commands[-1]['step'] > first['step'], commands[-3:]
+    assert max(c['max_abs'] for c in commands) == 0.0, [c for c in commands if c['max_abs']][:3]
+    states = watch.between('state', trip['t'] + 0.1, seen_at)
+    assert {s['supervisor'] for s in states} == {STOPPED}
+    null_after = min(s['t'] for s in watch.between('state', trip['t'], seen_at)
+                     if s['spool'] < NULL_SPOOL_M) - trip['t']
+    assert max(s['spool'] for s in states) < NULL_SPOOL_M
+    window = [s for s in states if s['t'] > first['t']]
+    assert window[-1]['t'] - window[0]['t'] >= 0.9, (window[0], window[-1])
+    # nothing driven: what moves is the table ringing down on its oil columns (stopped
+    # mid-motion, the valves shut), never faster than just after the stop
+    ring = watch.between('state', trip['t'], trip['t'] + RING_S)
+    ring_speed, window_speed = (max(s['speed'] for s in ring), max(s['speed'] for s in window))
+    sag = trip['position'][2] - window[-1]['position'][2]
+    assert window_speed <= RING_GROWTH * ring_speed, (window_speed, ring_speed)
+    print(f'[{dds}] spools < {NULL_SPOOL_M} m {null_after * 1e3:.0f} ms after the trip; '
+          f'stopped {window[-1]["t"] - trip["t"]:.1f} s, with the new controller answering '
+          f'{window[-1]["t"] - window[0]["t"]:.2f} s ({len(commands)} null commands seen); '
+          f'ring-down {ring_speed * 1e3:.0f} mm/s after the stop, {window_speed * 1e3:.0f} '
+          f'mm/s in that window; z sagged {sag * 1e6:.0f} um')
+
+    # arm: HOLD, the controller answers, the table comes to rest at home
+    response = _arm(processes, watch)
+    assert response['success'], response
+    assert 'ramp to rest' in response['message'], response
+    hold = watch.wait_for('state', response['t_call'], 5, 'a HOLD state after the arm',
+                          lambda r: r['supervisor'] != STOPPED)
+    assert hold['supervisor'] == HOLD, hold
+    assert hold['t'] - response['t'] < 1.0, (hold, response)
+    answer = watch.wait_for('command', response['t_call'], 5, 'a non-null command in HOLD',
+                            lambda r: r['max_abs'] > 0.0)
+    rest = watch.wait_sustained('state', hold['t'], REST_WITHIN_S, REST_FOR_S,
+                                'the table at rest at home', _at_rest)
+    done = time.monotonic()
+    after = watch.between('state', rest['t'] - 1e-6, done)
+    assert {s['supervisor'] for s in watch.between('state', hold['t'], done)} == {HOLD}
+    error = np.abs(np.array([s['position'] for s in after]) - HOME).max(axis=0)
+    off = np.abs(np.asarray(hold['position']) - HOME)[:3].max()
+    print(f'[{dds}] arm -> HOLD state {(hold["t"] - response["t_call"]) * 1e3:.0f} ms, first '
+          f'non-null command {(answer["t"] - response["t_call"]) * 1e3:.0f} ms; from '
+          f'{off * 1e6:.0f} um off home to rest in {rest["t"] - response["t"]:.1f} s '
+          f'({rest["step"] - hold["step"]} steps); at rest for {REST_FOR_S} s: |x - home| '
+          f'<= {error[:3].max() * 1e6:.2f} um, angles <= {error[3:].max() * 1e6:.3f} urad, '
+          f'speed {max(s["speed"] for s in after) * 1e6:.1f} -> {after[-1]["speed"] * 1e6:.2f} '
+          f'um/s')
+    controller.proc.send_signal(signal.SIGINT)
+    controller.proc.wait(timeout=30)
+    time.sleep(0.2)
+    ramp = re.search(r'hold from step (\d+):[^\n]* ramp to rest at home in ([\d.]+) s',
+                     controller.log())
+    assert ramp and int(ramp[1]) == hold['step'], controller.log()[-2000:]
+    print(f'[{dds}] controller: {ramp[0]}')
+
+
+def test_a_restarted_plant_waits_for_arm_and_starts_a_new_run(processes, dds, tmp_path):
+    controller, plant, setpoints = (_controller(processes), _plant(processes, auto_arm=True),
+                                    _setpoints(processes))
+    nodes = [plant, controller, setpoints]
+    watch = Watch(processes.start_node_script('restart_watch'), nodes, tmp_path / 'watch.jsonl')
+    start = time.monotonic()
+    watch.wait_for('state', start, 180, 'the plant running 1000 steps',
+                   lambda r: r['step'] >= 1000)
+    baseline = watch.wait_for('status', start, 10, 'a controller status',
+                              lambda r: r['name'] == 'hydrotest: controller'
+                              and int(r['values']['last_step']) > 0)
+    assert baseline['values']['rejected_states'] == '0', baseline
+
+    # kill the plant, start a new one (not armed): it publishes nothing
+    killed_at = _kill(plant)
+    nodes.remove(plant)
+    last = watch.between('state', start, killed_at)[-1]
+    plant = _plant(processes, auto_arm=False)
+    nodes.append(plant)
+    ready = watch.wait_for('status', killed_at, 120, 'the new plant up, waiting for the arm',
+                           lambda r: r['name'] == 'hydrotest: plant'
+                           and r['values']['supervisor'] == 'disarmed'
+                           and int(r['values']['total_steps']) > 0)
+    assert ready['values']['step'] == '0', ready
+    watch.sleep(1.2)
+    armed_at = time.monotonic()
+    late = watch.between('state', killed_at + 0.1, armed_at)
+    assert late == [], late[:3]
+    print(f'[{dds}] new plant: no state for {armed_at - killed_at:.1f} s after the kill, '
+          f'{armed_at - ready["t"]:.1f} s of them up and waiting for the arm (the old plant '
+          f'was at step {last["step"]})')
+
+    # arm: a new run from step 0, answered step for step, nothing rejected
+    response = _arm(processes, watch)
+    assert response['success'] and response['message'] == 'armed', response
+    first = watch.wait_for('state', response['t_call'], 10, 'a state after the arm')
+    assert (first['step'], first['supervisor']) == (0, ACTIVE), first
+    first_command = watch.wait_for('command', response['t_call'], 10, 'a command after the arm')
+    assert first_command['step'] == 0, first_command
+    # 8 s: past the ~5000 commands after which a dead reader's full history stops the
+    # controller (dds='default')
+    watch.sleep(8.0)
+    end = time.monotonic()
+    states = watch.between('state', first['t'], end - 0.5)
+    commands = {c['step']: c for c in watch.between('command', first_command['t'] - 1e-3, end)}
+    steps = [s['step'] for s in states if s['step'] % 50 == 0]
+    assert len(steps) >= 20 and steps == sorted(steps), steps[:5]
+    assert [k for k in steps if k not in commands] == [], 'states not answered'
+    assert max(c['max_abs'] for c in commands.values()) > 0.0
+    status = watch.wait_for('status', end - 1e-3, 5, 'a controller status',
+                            lambda r: r['name'] == 'hydrotest: controller')
+    values = status['values']
+    assert values['rejected_states'] == '0', status
+    now = watch.between('state', first['t'], status['t'])[-1]['step']
+    assert abs(int(values['last_step']) - now) < 500, (status, now)   # the new run's steps
+    assert values['pending_states'] == '0' and values['hold'] == 'False', status
+    supervisor = sorted({s['supervisor'] for s in states})
+    print(f'[{dds}] after the arm: {len(steps)} sampled states up to step {steps[-1]} all '
+          f'answered (supervisor {supervisor}); controller status {values}')
+    controller.proc.send_signal(signal.SIGINT)
+    controller.proc.wait(timeout=30)
+    time.sleep(0.2)
+    assert re.search(r'TableState step 0 after step \d+: the driver restarted, new run',
+                     controller.log()), controller.log()[-2000:]
