@@ -11,22 +11,15 @@
 
 tests/graph/nodes/restart_watch.py reports states, commands and the nodes' status as JSON
 lines stamped with time.monotonic() (the same clock as here); trigger.py calls the arm
-service. Each scenario runs twice:
+service.
 
-- dds='default': the project's Fast DDS profile. A SIGKILLed node's readers stay matched
-  until its participant lease expires (Fast DDS default 20 s); every sample published
-  meanwhile on a reliable KEEP_ALL control topic (CONTROL_QOS) waits for the dead reader's
-  acknowledgement, and ~5000 samples on (5 s at 1 kHz: Fast DDS's default max_samples)
-  publish() raises "Failed to publish: cannot publish data", which ends the publishing
-  node: the plant (table_state) after a killed controller, the controller (valve_command)
-  after a killed plant. A bug of the nodes: xfail (strict, raises=NodeDiedError), so the
-  mark fails the test once the bug is fixed.
-- dds='short_lease': the same profile with a 2 s participant lease: the dead reader is
-  dropped before the writer's history fills, and every safety check below runs.
-
-A second bug (FIRST_COMMAND_BUG, its own xfail test: the plant stalls on its first command)
-makes the watchdog stop many wall-mode start-ups on a busy machine in their first steps;
-scenario 1 starts the plant again until one stays ACTIVE.
+Two node bugs this file found are fixed and stay covered: a SIGKILLed reader stayed
+matched for Fast DDS's default 20 s participant lease, every reliable KEEP_ALL writer kept
+its samples for it, and once its history was full (~5000 samples) publish() raised and
+ended the publishing node (now: a 2 s lease in dds/fastdds_localhost.xml, and
+hydrotest_ros.publishing guards every publish); and the plant warmed its step kernel up
+with a writable array but receives read-only views, so the first command loaded another
+numba specialization in the middle of a 1 ms period (test_the_first_command_...).
 """
 from __future__ import annotations
 
@@ -70,26 +63,8 @@ REST_WITHIN_S = 30.0       # wall time from the arm (measured 2-3 s)
 DURATION_S = '10.0'        # rig time of the test signal: 100 s of wall time, longer than
 TOTAL_STEPS = '100000'     # a scenario (the reference is 100 chunks, 19 MB)
 HOME = resolve_rig('nominal_l8').x1_home
-LEASE = """
-      <builtin>
-        <discovery_config>
-          <leaseDuration><sec>2</sec></leaseDuration>
-          <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
-        </discovery_config>
-      </builtin>"""
 FIRST_STEPS = 20           # the first steps of a wall-mode run, each reported ...
 FIRST_STEPS_GAP_S = 0.005  # ... not this much later than the one before (1 ms period)
-FIRST_COMMAND_BUG = (
-    'the plant warms plant.step up with a writable array but receives read-only ones '
-    '(np.frombuffer views from cdr.decode): the wall tick that applies the first command '
-    'loads another numba specialization (7-13 ms here, 1 ms period; 2-5 ms at most with a '
-    'read-only warm-up), and on a busy machine the watchdog counts that stall as command '
-    'age: "limit command_staleness at step 2: 0.0296 s > 0.02 s -> stop"')
-BUG = ('a SIGKILLed reader stays matched until its participant lease expires (20 s); after '
-       '~5000 unacknowledged samples on a KEEP_ALL control topic publish() raises and the '
-       'publishing node exits')
-
-
 class NodeDiedError(AssertionError):
     """A node of the graph under test exited (its log tail is in the message)."""
 
@@ -189,20 +164,6 @@ class Watch:
                     and (name is None or r['name'] == name)]
 
 
-@pytest.fixture(params=[
-    pytest.param('default', marks=pytest.mark.xfail(raises=NodeDiedError, strict=True, reason=BUG)),
-    'short_lease'])
-def dds(request, ros_env, tmp_path) -> str:
-    """The Fast DDS profile of the graph: the project's, or the same with a 2 s lease."""
-    if request.param == 'short_lease':
-        profile = Path(ros_env['FASTRTPS_DEFAULT_PROFILES_FILE']).read_text()
-        assert profile.count('<rtps>') == 1
-        path = tmp_path / 'fastdds_short_lease.xml'
-        path.write_text(profile.replace('<rtps>', '<rtps>' + LEASE))
-        ros_env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(path)
-    return request.param
-
-
 def _plant(processes, auto_arm: bool) -> Node:
     return Node('plant', processes.start(
         'hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
@@ -274,8 +235,6 @@ def _moving(state: dict) -> bool:
     return state['step'] >= MOVING_STEP and state['speed'] > MOVING_SPEED
 
 
-# not strict: a fixed plant (2-5 ms) comes close to FIRST_STEPS_GAP_S
-@pytest.mark.xfail(strict=False, reason=FIRST_COMMAND_BUG)
 def test_the_first_command_does_not_stall_the_plant(processes, tmp_path):
     watch, nodes, _ = _controller_with_reference(processes, tmp_path, first=FIRST_STEPS)
     start = time.monotonic()
@@ -293,12 +252,11 @@ def test_the_first_command_does_not_stall_the_plant(processes, tmp_path):
     assert not left, (left[:1], _plant_status(watch, start, reached['t'])[-1:])
 
 
-def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, dds, tmp_path):
+def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, tmp_path):
     watch, nodes, controller = _controller_with_reference(processes, tmp_path)
     # the test running: ACTIVE, the table moving, every state answered. A plant stopped
-    # by its watchdog before (FIRST_COMMAND_BUG at step 2, or a command gap on a busy
-    # machine) is stopped with SIGINT and started again (the controller takes its step 0
-    # as a new run), up to PLANT_STARTS times
+    # by its watchdog before (a command gap on a busy machine) is stopped with SIGINT and
+    # started again (the controller takes its step 0 as a new run), up to PLANT_STARTS times
     for attempt in range(PLANT_STARTS):
         start = time.monotonic()
         plant = _plant(processes, auto_arm=True)
@@ -308,14 +266,14 @@ def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, dds, 
         if moving['supervisor'] == ACTIVE:
             break
         reasons = [r['values']['supervisor_reason'] for r in _plant_status(watch, start)]
-        print(f'[{dds}] plant start {attempt + 1}: stopped at step {moving["step"]} '
+        print(f'plant start {attempt + 1}: stopped at step {moving["step"]} '
               f'{reasons[-1:]}')
         nodes.remove(plant)
         plant.proc.send_signal(signal.SIGINT)
         plant.proc.wait(timeout=30)
     else:
         raise AssertionError(f'{PLANT_STARTS} plant starts stopped by the watchdog before '
-                             f'the table moved (FIRST_COMMAND_BUG, or a busy machine)')
+                             f'the table moved (a busy machine)')
     before = time.monotonic()
     running = watch.between('state', start, before)
     assert {s['supervisor'] for s in running} == {ACTIVE}, running[-3:]
@@ -339,7 +297,7 @@ def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, dds, 
     assert status['level'] == 2, status  # ERROR
     assert status['values']['supervisor'] == 'stopped', status
     assert 'command_staleness' in status['values']['supervisor_reason'], status
-    print(f'[{dds}] kill at step {moving["step"]} (speed {moving["speed"]:.3f} m/s, '
+    print(f'kill at step {moving["step"]} (speed {moving["speed"]:.3f} m/s, '
           f'|spool| up to {spool_before:.2e} m) '
           f'-> STOPPED state {latency * 1e3:.0f} ms (step {trip["step"]}), -> /diagnostics '
           f'{(status["t"] - killed_at) * 1e3:.0f} ms: {status["values"]["supervisor_reason"]}')
@@ -369,7 +327,7 @@ def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, dds, 
     ring_speed, window_speed = (max(s['speed'] for s in ring), max(s['speed'] for s in window))
     sag = trip['position'][2] - window[-1]['position'][2]
     assert window_speed <= RING_GROWTH * ring_speed, (window_speed, ring_speed)
-    print(f'[{dds}] spools < {NULL_SPOOL_M} m {null_after * 1e3:.0f} ms after the trip; '
+    print(f'spools < {NULL_SPOOL_M} m {null_after * 1e3:.0f} ms after the trip; '
           f'stopped {window[-1]["t"] - trip["t"]:.1f} s, with the new controller answering '
           f'{window[-1]["t"] - window[0]["t"]:.2f} s ({len(commands)} null commands seen); '
           f'ring-down {ring_speed * 1e3:.0f} mm/s after the stop, {window_speed * 1e3:.0f} '
@@ -392,7 +350,7 @@ def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, dds, 
     assert {s['supervisor'] for s in watch.between('state', hold['t'], done)} == {HOLD}
     error = np.abs(np.array([s['position'] for s in after]) - HOME).max(axis=0)
     off = np.abs(np.asarray(hold['position']) - HOME)[:3].max()
-    print(f'[{dds}] arm -> HOLD state {(hold["t"] - response["t_call"]) * 1e3:.0f} ms, first '
+    print(f'arm -> HOLD state {(hold["t"] - response["t_call"]) * 1e3:.0f} ms, first '
           f'non-null command {(answer["t"] - response["t_call"]) * 1e3:.0f} ms; from '
           f'{off * 1e6:.0f} um off home to rest in {rest["t"] - response["t"]:.1f} s '
           f'({rest["step"] - hold["step"]} steps); at rest for {REST_FOR_S} s: |x - home| '
@@ -405,10 +363,10 @@ def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, dds, 
     ramp = re.search(r'hold from step (\d+):[^\n]* ramp to rest at home in ([\d.]+) s',
                      controller.log())
     assert ramp and int(ramp[1]) == hold['step'], controller.log()[-2000:]
-    print(f'[{dds}] controller: {ramp[0]}')
+    print(f'controller: {ramp[0]}')
 
 
-def test_a_restarted_plant_waits_for_arm_and_starts_a_new_run(processes, dds, tmp_path):
+def test_a_restarted_plant_waits_for_arm_and_starts_a_new_run(processes, tmp_path):
     controller, plant, setpoints = (_controller(processes), _plant(processes, auto_arm=True),
                                     _setpoints(processes))
     nodes = [plant, controller, setpoints]
@@ -436,7 +394,7 @@ def test_a_restarted_plant_waits_for_arm_and_starts_a_new_run(processes, dds, tm
     armed_at = time.monotonic()
     late = watch.between('state', killed_at + 0.1, armed_at)
     assert late == [], late[:3]
-    print(f'[{dds}] new plant: no state for {armed_at - killed_at:.1f} s after the kill, '
+    print(f'new plant: no state for {armed_at - killed_at:.1f} s after the kill, '
           f'{armed_at - ready["t"]:.1f} s of them up and waiting for the arm (the old plant '
           f'was at step {last["step"]})')
 
@@ -447,8 +405,8 @@ def test_a_restarted_plant_waits_for_arm_and_starts_a_new_run(processes, dds, tm
     assert (first['step'], first['supervisor']) == (0, ACTIVE), first
     first_command = watch.wait_for('command', response['t_call'], 10, 'a command after the arm')
     assert first_command['step'] == 0, first_command
-    # 8 s: past the ~5000 commands after which a dead reader's full history stops the
-    # controller (dds='default')
+    # 8 s: past the ~5000 commands after which a dead reader's full history used to stop
+    # the controller
     watch.sleep(8.0)
     end = time.monotonic()
     states = watch.between('state', first['t'], end - 0.5)
@@ -465,7 +423,7 @@ def test_a_restarted_plant_waits_for_arm_and_starts_a_new_run(processes, dds, tm
     assert abs(int(values['last_step']) - now) < 500, (status, now)   # the new run's steps
     assert values['pending_states'] == '0' and values['hold'] == 'False', status
     supervisor = sorted({s['supervisor'] for s in states})
-    print(f'[{dds}] after the arm: {len(steps)} sampled states up to step {steps[-1]} all '
+    print(f'after the arm: {len(steps)} sampled states up to step {steps[-1]} all '
           f'answered (supervisor {supervisor}); controller status {values}')
     controller.proc.send_signal(signal.SIGINT)
     controller.proc.wait(timeout=30)

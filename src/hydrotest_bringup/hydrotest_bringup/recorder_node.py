@@ -26,8 +26,10 @@ from hydrotest_bringup.bag.writer import DEFAULT_SPLIT_INTERVAL_S, BagWriter
 from hydrotest_bringup.echo_node import message_class
 from hydrotest_bringup.errors import BagError
 from hydrotest_bringup.provenance import provenance_records
+from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
+from hydrotest_ros.publishing import GuardedPublisher
 from hydrotest_ros.run_status import RunState, find_run_state
 from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TOPIC_TYPES
 
@@ -85,7 +87,9 @@ class RecorderNode(Node):
                                      CONTROL_QOS, raw=True)
         self._diagnostics_in = self.create_subscription(
             DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, CONTROL_QOS)
-        self._status_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
+        self._status_pub = GuardedPublisher(
+            self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS),
+            FaultLog(self.get_logger().error))
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # runs on when simulated time stops
         self.create_timer(0.05, self._tick, clock=steady)
         self.create_timer(1.0, self._publish_status, clock=steady)

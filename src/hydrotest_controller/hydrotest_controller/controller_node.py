@@ -44,6 +44,7 @@ from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
+from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher
 from hydrotest_ros.topics import (
     CHUNK_QOS,
     CONTROL_QOS,
@@ -111,8 +112,13 @@ class ControllerNode(Node):
         self._answered = self._rejected_states = self._rejected_chunks = 0
         self._faults = FaultLog(self.get_logger().error)
         self._last_fault_status = 0.0
-        self._command_pub = link.create_publisher(self, ValveCommand, VALVE_COMMAND, CONTROL_QOS)
-        self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
+        # an answer is retried past a dead reader's lease (lockstep waits for it; in wall
+        # time the driver's watchdog covers the pause)
+        self._command_pub = GuardedPublisher(
+            link.create_publisher(self, ValveCommand, VALVE_COMMAND, CONTROL_QOS), self._faults,
+            retry_s=LOCKSTEP_RETRY_S)
+        self._diag_pub = GuardedPublisher(
+            self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS), self._faults)
         self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CHUNK_QOS)
         link.create_subscription(self, TableState, TABLE_STATE, self._on_state, CONTROL_QOS,
                                  raw=True)
@@ -311,7 +317,9 @@ class ControllerNode(Node):
                  'rejected_states': self._rejected_states,
                  'rejected_chunks': self._rejected_chunks, 'hold': holding,
                  'reference_steps': self._available, 'pending_states': len(self._pending),
-                 'last_step': self._last_step, 'last_fault': self._faults.last_text}
+                 'last_step': self._last_step,
+                 'publish_failures': self._command_pub.failures + self._diag_pub.failures,
+                 'last_fault': self._faults.last_text}
         status.values = [KeyValue(key=k, value=str(v)) for k, v in pairs.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()

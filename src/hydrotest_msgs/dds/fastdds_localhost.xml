@@ -29,6 +29,16 @@
         <transport_id>hydrotest_udp_loopback</transport_id>
       </userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
+      <!-- A participant that stops announcing itself (its process was killed) is dropped
+           after 2 s instead of Fast DDS's 20 s: until then every reliable KEEP_ALL writer
+           keeps its samples for the dead reader and, once its history is full, cannot
+           publish. Announcements every 0.5 s keep live participants well inside it. -->
+      <builtin>
+        <discovery_config>
+          <leaseDuration><sec>2</sec></leaseDuration>
+          <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
     </rtps>
   </participant>
 </profiles>

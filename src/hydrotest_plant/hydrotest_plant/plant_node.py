@@ -42,6 +42,7 @@ from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.profiling import PhaseTimer
+from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher
 from hydrotest_ros.run_status import RunState, run_status
 from hydrotest_ros.topics import (
     ACTUATOR_STATE,
@@ -128,10 +129,19 @@ class PlantNode(Node):
             'length': n, 'velocity': n, 'pressure_a': n, 'pressure_b': n, 'spool': n},
             self.cfg.frame_id)
         self._command_lengths = {'command': n}
-        self._state_pub = link.create_publisher(self, TableState, TABLE_STATE, CONTROL_QOS)
-        self._actuator_pub = self.create_publisher(ActuatorState, ACTUATOR_STATE, CONTROL_QOS)
-        self._clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
-        self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS)
+        # lockstep must not lose a sample (retry past a dead reader's lease); wall time
+        # drops it and goes on (the watchdog covers what follows)
+        retry_s = LOCKSTEP_RETRY_S if self.cfg.time_mode is TimeMode.LOCKSTEP else 0.0
+        self._state_pub = GuardedPublisher(
+            link.create_publisher(self, TableState, TABLE_STATE, CONTROL_QOS), self._faults,
+            retry_s=retry_s)
+        self._actuator_pub = GuardedPublisher(
+            self.create_publisher(ActuatorState, ACTUATOR_STATE, CONTROL_QOS), self._faults,
+            retry_s=retry_s)
+        self._clock_pub = GuardedPublisher(self.create_publisher(ClockMsg, CLOCK, 10),
+                                           self._faults)
+        self._diag_pub = GuardedPublisher(
+            self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS), self._faults)
         link.create_subscription(self, ValveCommand, VALVE_COMMAND, self._on_command,
                                  CONTROL_QOS, raw=True)
         self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CHUNK_QOS)
@@ -154,8 +164,12 @@ class PlantNode(Node):
     # -- start-up and services ------------------------------------------------------------
 
     def _warm_up(self) -> None:
-        """Load the compiled kernels now, not in the first control period (then start over)."""
-        self.plant.step(self.plant.equilibrium_command)
+        """Load the compiled kernels now, not in the first control period (then start over).
+
+        The command goes in as commands arrive: a read-only view of the received bytes,
+        which numba compiles (or loads) as a type of its own."""
+        received = np.frombuffer(self.plant.equilibrium_command.tobytes())
+        self.plant.step(received)
         out = self.plant.outputs()
         self.supervisor.check(0, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
                               np.full(6, np.nan), False)
@@ -371,6 +385,8 @@ class PlantNode(Node):
                  # ago the last good command was (0 in a clean lockstep run)
                  'setpoint_lead_steps': self._reference_end - step,
                  'command_lag_steps': step - self._last_command_step - 1 if step else 0,
+                 'publish_failures': sum(p.failures for p in (
+                     self._state_pub, self._actuator_pub, self._clock_pub, self._diag_pub)),
                  'last_fault': self._faults.last_text}
         pairs.update({f'trips:{name}': n for name, n in supervisor.trips.items() if n})
         pairs.update({f'limit:{spec.name}': f'{value:.6g}'

@@ -29,8 +29,10 @@ from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import Setpoint, SetpointChunk
 from hydrotest_ros import cdr
 from hydrotest_ros.conversions import ns_from_time, time_from_ns
+from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
+from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher
 from hydrotest_ros.topics import CHUNK_QOS, CLOCK, CONTROL_QOS, SETPOINT, SETPOINT_CHUNK
 from hydrotest_setpoints.signal_set import SHIPPED_SETS, load_signal_set, signal_set_path
 from hydrotest_setpoints.signals import sample
@@ -87,8 +89,13 @@ class SetpointNode(Node):
         self.samples = checked_reference(
             self.cfg, reference_samples(self.cfg) if samples is None else samples)
         self._dt_ns = round(self.cfg['dt'] * 1e9)
-        self._chunk_pub = self.create_publisher(SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS)
-        self._setpoint_pub = self.create_publisher(Setpoint, SETPOINT, CONTROL_QOS)
+        faults = FaultLog(self.get_logger().error)
+        self._chunk_pub = GuardedPublisher(
+            self.create_publisher(SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS), faults,
+            retry_s=LOCKSTEP_RETRY_S)
+        self._setpoint_pub = GuardedPublisher(
+            self.create_publisher(Setpoint, SETPOINT, CONTROL_QOS), faults,
+            retry_s=LOCKSTEP_RETRY_S)
         self._setpoint_out = cdr.Encoder(cdr.SETPOINT, {})
         self._next_setpoint = 0
         if self.cfg['publish_setpoint']:
