@@ -20,7 +20,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-from collections.abc import Callable, Hashable
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -31,6 +31,7 @@ import yaml
 
 from hydrotest_model.errors import RigFileError
 from hydrotest_model.kinematics import T_d, actuator_lengths
+from hydrotest_model.yaml_files import UniqueKeyLoader, yaml_problem
 
 FORMAT_VERSION = 1
 NOMINAL_RIGS = ('nominal_l6', 'nominal_l8')
@@ -207,32 +208,13 @@ def load_yaml(path: str | Path, error: type[ValueError] = RigFileError,
     try:
         return yaml.load(text, Loader=_StrictLoader)  # a SafeLoader: no arbitrary objects
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        place = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
-        context = (f' ({exc.context} at line {exc.context_mark.line + 1})'
-                   if exc.context and exc.problem and exc.context_mark else '')
-        problem = ' '.join(f'{exc.problem or exc.context}{context}'.split())
-        raise error(f'{path}: not valid YAML: {place}{problem}') from None
+        raise error(f'{path}: not valid YAML: {yaml_problem(exc)}') from None
     except yaml.YAMLError as exc:
         raise error(f'{path}: not valid YAML: {" ".join(str(exc).split())}') from None
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader that refuses repeated keys."""
-
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
-        self.flatten_mapping(node)
-        seen: set = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=True)
-            if not isinstance(key, Hashable):
-                continue  # SafeLoader itself refuses it
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    'while constructing a mapping', node.start_mark, f'repeated key {key!r}',
-                    key_node.start_mark)
-            seen.add(key)
-        return super().construct_mapping(node, deep)
+class _StrictLoader(UniqueKeyLoader):
+    """Repeated keys refused; a number with an exponent is a float (YAML 1.2)."""
 
 
 _StrictLoader.add_implicit_resolver(

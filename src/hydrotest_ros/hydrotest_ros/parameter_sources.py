@@ -21,13 +21,14 @@ Node names in sections follow rcl: ``name`` and ``/name`` mean ``/name`` exactly
 from __future__ import annotations
 
 import re
-from collections.abc import Hashable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
-from yaml.constructor import ConstructorError
+
+from hydrotest_model.yaml_files import UniqueKeyLoader, yaml_problem
 
 ROS_PARAMETERS = 'ros__parameters'
 WILDCARD = '/**'
@@ -97,7 +98,7 @@ def load_yaml(text: str, where: str) -> Any:
     try:
         return yaml.load(text, Loader=_Loader)  # a SafeLoader: no arbitrary objects
     except yaml.MarkedYAMLError as exc:
-        raise ParameterFileError(f'{where}: not valid YAML: {_yaml_problem(exc)}') from None
+        raise ParameterFileError(f'{where}: not valid YAML: {yaml_problem(exc)}') from None
     except yaml.YAMLError as exc:
         raise ParameterFileError(f'{where}: not valid YAML: {exc}') from None
 
@@ -209,31 +210,8 @@ def _matches(pattern: list[str], tokens: list[str]) -> bool:
     return bool(tokens) and head in ('*', tokens[0]) and _matches(rest, tokens[1:])
 
 
-def _yaml_problem(exc: yaml.MarkedYAMLError) -> str:
-    """'line 3, column 9: expected ... (while parsing a flow mapping at line 2)', one line."""
-    mark = exc.problem_mark or exc.context_mark
-    text = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark else ''
-    text += exc.problem or exc.context or 'syntax error'
-    if exc.context and exc.problem and exc.context_mark:
-        text += f' ({exc.context} at line {exc.context_mark.line + 1})'
-    return ' '.join(text.split())
-
-
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that refuses repeated keys (rcl keeps the last one without a word)."""
-
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
-        self.flatten_mapping(node)
-        seen: set = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=True)
-            if not isinstance(key, Hashable):
-                continue  # SafeLoader itself refuses it
-            if key in seen:
-                raise ConstructorError('while constructing a mapping', node.start_mark,
-                                       f'repeated key {key!r}', key_node.start_mark)
-            seen.add(key)
-        return super().construct_mapping(node, deep)
+class _Loader(UniqueKeyLoader):
+    """Repeated keys refused (rcl keeps the last one without a word); scalars typed below."""
 
 
 # Scalars typed as rcl types them (measured; test_values_are_typed_as_rcl_types_them), not as
