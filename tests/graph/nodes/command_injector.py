@@ -29,6 +29,7 @@ import math
 import sys
 import time
 
+import injection
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -87,20 +88,13 @@ def main() -> None:
             run.update(found[2])
         for status in array.status:
             if status.name == PLANT_STATUS:
-                statuses.append({'message': status.message,
-                                 'level': int.from_bytes(status.level, 'little'),
-                                 'values': {kv.key: kv.value for kv in status.values}})
+                statuses.append(injection.status_record(status))
 
     node.create_subscription(TableState, TABLE_STATE, on_state, CONTROL_QOS, raw=True)
     node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diagnostics, CONTROL_QOS)
 
     def spin_until(done, timeout_s: float) -> bool:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if done():
-                return True
-            rclpy.spin_once(node, timeout_sec=0.01)
-        return done()
+        return injection.spin_until(node, done, timeout_s)
 
     def send(state_step: int, kind: str, data: bytes, command_step=None, command=None) -> None:
         command_pub.publish(data)

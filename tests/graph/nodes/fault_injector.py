@@ -18,8 +18,8 @@ within 3 s) and the controller's status on /diagnostics after it (message, level
 import json
 import math
 import sys
-import time
 
+import injection
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
@@ -80,20 +80,13 @@ def main() -> None:
     def on_diagnostics(array: DiagnosticArray) -> None:
         for status in array.status:
             if status.name == CONTROLLER_STATUS:
-                statuses.append({'message': status.message,
-                                 'level': int.from_bytes(status.level, 'little'),
-                                 'values': {kv.key: kv.value for kv in status.values}})
+                statuses.append(injection.status_record(status))
 
     node.create_subscription(ValveCommand, VALVE_COMMAND, on_command, CONTROL_QOS, raw=True)
     node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diagnostics, CONTROL_QOS)
 
     def spin_until(done, timeout_s: float) -> bool:
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if done():
-                return True
-            rclpy.spin_once(node, timeout_sec=0.02)
-        return done()
+        return injection.spin_until(node, done, timeout_s)
 
     def state_bytes(spec: dict) -> bytes:
         step = spec['step']
