@@ -1,7 +1,10 @@
 """Round trip TableState -> ValveCommand between two processes (the lockstep floor).
 
-Prints the median and p99 round trip [us] and the implied lockstep real-time
-factor at 10 kHz (100 us / round trip) for the control QoS in use.
+For both ways of handling the messages (rclpy message objects; serialized CDR written
+and read by hydrotest_ros.cdr, as the nodes do) prints the median and p99 round trip
+[us], the implied lockstep real-time factor at 10 kHz (100 us / round trip), and the CPU
+time each process spends per round trip [us] (what limits a graph of several processes
+on few cores). Control QoS as in the graph.
 Usage: scripts/in_env.sh python bench/bench_roundtrip.py [N]
 """
 from __future__ import annotations
@@ -13,26 +16,43 @@ import sys
 import time
 
 N_DEFAULT = 5000
+L = 8
 
 
-def _echo(ready) -> None:
+def _cpu_s() -> float:
+    t = os.times()
+    return t.user + t.system
+
+
+def _echo(raw: bool, ready, cpu_out) -> None:
+    import numpy as np
     import rclpy
     from rclpy.experimental import EventsExecutor
 
     from hydrotest_msgs.msg import TableState, ValveCommand
+    from hydrotest_ros import cdr
     from hydrotest_ros.conversions import valve_command_msg
     from hydrotest_ros.topics import CONTROL_QOS
 
     rclpy.init()
     node = rclpy.create_node('bench_echo')
     pub = node.create_publisher(ValveCommand, '/bench/command', CONTROL_QOS)
-    command = [0.0] * 8
-    node.create_subscription(TableState, '/bench/state',
-                             lambda m: pub.publish(valve_command_msg(m.step, m.header.stamp,
-                                                                     command, False)),
-                             CONTROL_QOS)
+    command = np.zeros(L)
+    encoder = cdr.Encoder(cdr.VALVE_COMMAND, {'command': L})
+
+    def answer_raw(data: bytes) -> None:
+        state = cdr.decode(cdr.TABLE_STATE, data)
+        pub.publish(encoder.encode(state.stamp_ns, step=state['step'], command=command,
+                                   saturated=False))
+
+    def answer(msg: TableState) -> None:
+        pub.publish(valve_command_msg(msg.step, msg.header.stamp, command, False))
+
+    node.create_subscription(TableState, '/bench/state', answer_raw if raw else answer,
+                             CONTROL_QOS, raw=raw)
     executor = EventsExecutor()
     executor.add_node(node)
+    start = _cpu_s()
     ready.set()
     try:
         while rclpy.ok():
@@ -40,14 +60,14 @@ def _echo(ready) -> None:
     except KeyboardInterrupt:
         pass
     finally:
+        cpu_out.value = _cpu_s() - start
         node.destroy_node()
         rclpy.try_shutdown()
 
 
-def main() -> None:
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else N_DEFAULT
-    ready = multiprocessing.Event()
-    child = multiprocessing.Process(target=_echo, args=(ready,))
+def _ping(raw: bool, n: int) -> None:
+    ready, cpu_echo = multiprocessing.Event(), multiprocessing.Value('d', 0.0)
+    child = multiprocessing.Process(target=_echo, args=(raw, ready, cpu_echo))
     child.start()
     ready.wait()
 
@@ -56,13 +76,17 @@ def main() -> None:
     from rclpy.experimental import EventsExecutor
 
     from hydrotest_msgs.msg import TableState, ValveCommand
+    from hydrotest_ros import cdr
+    from hydrotest_ros.conversions import TableStateArrays, fill_table_state
     from hydrotest_ros.topics import CONTROL_QOS
 
     rclpy.init()
     node = rclpy.create_node('bench_ping')
-    got = []
-    node.create_subscription(ValveCommand, '/bench/command', lambda m: got.append(m.step),
-                             CONTROL_QOS)
+    got: list = []
+    node.create_subscription(
+        ValveCommand, '/bench/command',
+        (lambda d: got.append(cdr.decode(cdr.VALVE_COMMAND, d)['step'])) if raw
+        else (lambda m: got.append(m.step)), CONTROL_QOS, raw=raw)
     pub = node.create_publisher(TableState, '/bench/state', CONTROL_QOS)
     executor = EventsExecutor()
     executor.add_node(node)
@@ -70,27 +94,36 @@ def main() -> None:
             '/bench/command')) == 0:
         executor.spin_once(timeout_sec=0.01)
     time.sleep(0.5)
-    msg = TableState()
-    msg.pressure = [2.2e6] * 8
-    msg.spool = [0.0] * 8
-    rtt = []
+    encoder = cdr.Encoder(cdr.TABLE_STATE, {'pressure': L, 'spool': L}, 'R')
+    msg, z, p = TableState(), np.zeros(6), np.full(L, 2.2e6)
+    rtt, start = [], _cpu_s()
     for k in range(n):
-        msg.step = k
-        msg.position = np.full(6, 1e-3 * k)
         t0 = time.perf_counter()
-        pub.publish(msg)
+        if raw:
+            pub.publish(encoder.encode(k * 100_000, step=k, position=z, velocity=z,
+                                       acceleration=z, pressure=p, spool=p, supervisor=0))
+        else:
+            pub.publish(fill_table_state(msg, TableStateArrays(k, k * 100_000, z, z, z, p, p)))
         while len(got) <= k:
             executor.spin_once(timeout_sec=1.0)
         rtt.append(time.perf_counter() - t0)
+    cpu_ping = _cpu_s() - start
     node.destroy_node()
     rclpy.try_shutdown()
     os.kill(child.pid, 2)
     child.join()
     rtt_us = sorted(1e6 * r for r in rtt[n // 10:])
     median = statistics.median(rtt_us)
-    print(f'round trip over {len(rtt_us)} steps: median {median:.0f} us, '
-          f'p99 {rtt_us[int(0.99 * len(rtt_us))]:.0f} us -> lockstep RTF at 10 kHz <= '
-          f'{100.0 / median:.2f}')
+    print(f'{"raw CDR" if raw else "messages"}: round trip over {len(rtt_us)} steps: median '
+          f'{median:.0f} us, p99 {rtt_us[int(0.99 * len(rtt_us))]:.0f} us -> lockstep RTF at '
+          f'10 kHz <= {100.0 / median:.2f}; CPU per round trip: ping {1e6 * cpu_ping / n:.0f} '
+          f'us, echo {1e6 * cpu_echo.value / n:.0f} us')
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else N_DEFAULT
+    for raw in (False, True):
+        _ping(raw, n)
 
 
 if __name__ == '__main__':

@@ -85,3 +85,11 @@ def processes(ros_env):
     yield procs
     procs.stop_all()
 
+
+
+@pytest.fixture(scope='module')
+def module_processes(module_ros_env):
+    """Processes of a graph that several tests of a module share (module_ros_env)."""
+    procs = Processes(module_ros_env)
+    yield procs
+    procs.stop_all()

@@ -49,22 +49,17 @@ CONTROLLER_SCENARIOS = [
 
 
 @pytest.fixture(scope='module')
-def controller_battery(module_ros_env):
+def controller_battery(module_processes):
     """Run every controller scenario once: (results by name, controller alive, its log)."""
-    from conftest import Processes
-
-    processes = Processes(module_ros_env)
-    try:
-        controller = processes.start('hydrotest', 'run', 'hydrotest_controller', 'controller')
-        injector = processes.start_node_script('fault_injector',
-                                               json.dumps(CONTROLLER_SCENARIOS))
-        out, err = injector.communicate(timeout=240)
-        assert injector.returncode == 0, err[-3000:]
-        alive = controller.poll() is None
-        controller.send_signal(signal.SIGINT)
-        _, log = controller.communicate(timeout=30)
-    finally:
-        processes.stop_all()
+    controller = module_processes.start('hydrotest', 'run', 'hydrotest_controller',
+                                        'controller')
+    injector = module_processes.start_node_script('fault_injector',
+                                                  json.dumps(CONTROLLER_SCENARIOS))
+    out, err = injector.communicate(timeout=240)
+    assert injector.returncode == 0, err[-3000:]
+    alive = controller.poll() is None
+    controller.send_signal(signal.SIGINT)
+    _, log = controller.communicate(timeout=30)
     return {r['name']: r for r in map(json.loads, out.splitlines())}, alive, log
 
 

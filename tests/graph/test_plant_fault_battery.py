@@ -68,28 +68,22 @@ WARN = 1  # DiagnosticStatus.WARN
 
 
 @pytest.fixture(scope='module')
-def plant_battery(module_ros_env):
+def plant_battery(module_processes):
     """One plant run against the injector: (injector result, plant alive, plant exit code,
     plant stderr, wall time of the battery [s])."""
-    from conftest import Processes
-
-    processes = Processes(module_ros_env)
     started = time.monotonic()
-    try:
-        plant = processes.start(
-            'hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
-            '-p', 'auto_arm:=true', '-p', 'expected_subscribers:=1',
-            # the injector pauses ~1 s after each fault; keep the stall watchdog out of it
-            '-p', 'lockstep_command_timeout_s:=60.0')
-        injector = processes.start_node_script('command_injector', json.dumps(
-            {'total_steps': TOTAL_STEPS, 'faults': FAULTS}))
-        out, err = injector.communicate(timeout=240)
-        assert injector.returncode == 0, err[-3000:]
-        alive = plant.poll() is None
-        plant.send_signal(signal.SIGINT)
-        _, log = plant.communicate(timeout=30)
-    finally:
-        processes.stop_all()
+    plant = module_processes.start(
+        'hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
+        '-p', 'auto_arm:=true', '-p', 'expected_subscribers:=1',
+        # the injector pauses ~1 s after each fault; keep the stall watchdog out of it
+        '-p', 'lockstep_command_timeout_s:=60.0')
+    injector = module_processes.start_node_script('command_injector', json.dumps(
+        {'total_steps': TOTAL_STEPS, 'faults': FAULTS}))
+    out, err = injector.communicate(timeout=240)
+    assert injector.returncode == 0, err[-3000:]
+    alive = plant.poll() is None
+    plant.send_signal(signal.SIGINT)
+    _, log = plant.communicate(timeout=30)
     result = json.loads(out)
     assert result['error'] is None, (result['error'], log[-3000:])
     return result, alive, plant.returncode, log, time.monotonic() - started

@@ -18,8 +18,9 @@ matched for Fast DDS's default 20 s participant lease, every reliable KEEP_ALL w
 its samples for it, and once its history was full (~5000 samples) publish() raised and
 ended the publishing node (now: a 2 s lease in dds/fastdds_localhost.xml, and
 hydrotest_ros.publishing guards every publish); and the plant warmed its step kernel up
-with a writable array but receives read-only views, so the first command loaded another
-numba specialization in the middle of a 1 ms period (test_the_first_command_...).
+with a writable array but received read-only views, so the first command loaded another
+numba specialization in the middle of a 1 ms period (now Plant.step copies the command;
+tests/unit/model/test_plant.py checks that no other specialization is needed).
 """
 from __future__ import annotations
 
@@ -63,8 +64,6 @@ REST_WITHIN_S = 30.0       # wall time from the arm (measured 2-3 s)
 DURATION_S = '10.0'        # rig time of the test signal: 100 s of wall time, longer than
 TOTAL_STEPS = '100000'     # a scenario (the reference is 100 chunks, 19 MB)
 HOME = resolve_rig('nominal_l8').x1_home
-FIRST_STEPS = 20           # the first steps of a wall-mode run, each reported ...
-FIRST_STEPS_GAP_S = 0.005  # ... not this much later than the one before (1 ms period)
 class NodeDiedError(AssertionError):
     """A node of the graph under test exited (its log tail is in the message)."""
 
@@ -217,15 +216,14 @@ def _at_rest(state: dict) -> bool:
                 and state['speed'] < REST_SPEED and state['rate'] < REST_SPEED)
 
 
-def _controller_with_reference(processes, tmp_path,
-                               first: int = 0) -> tuple[Watch, list[Node], Node]:
+def _controller_with_reference(processes, tmp_path) -> tuple[Watch, list[Node], Node]:
     """Controller, setpoints and watcher; (watch, nodes, controller) once the controller
     holds the whole reference. A plant started together with them runs from its first chunk
     on while the controller still checks the burst of chunks (~3 ms each) and answers late:
     a start-up watchdog trip that is not what these tests are about."""
     controller = _controller(processes)
     nodes = [controller, _setpoints(processes, subscribers=1)]
-    watch = Watch(processes.start_node_script('restart_watch', '50', str(first)), nodes,
+    watch = Watch(processes.start_node_script('restart_watch', '50'), nodes,
                   tmp_path / 'watch.jsonl')
     _whole_reference(watch, 0.0, 'the reference in the controller')
     return watch, nodes, controller
@@ -233,23 +231,6 @@ def _controller_with_reference(processes, tmp_path,
 
 def _moving(state: dict) -> bool:
     return state['step'] >= MOVING_STEP and state['speed'] > MOVING_SPEED
-
-
-def test_the_first_command_does_not_stall_the_plant(processes, tmp_path):
-    watch, nodes, _ = _controller_with_reference(processes, tmp_path, first=FIRST_STEPS)
-    start = time.monotonic()
-    nodes.append(_plant(processes, auto_arm=True))
-    reached = watch.wait_for('state', start, 180, 'the plant running 1000 steps',
-                             lambda r: r['step'] >= 1000)
-    states = watch.between('state', start, reached['t'])
-    early = [s for s in states if s['step'] < FIRST_STEPS]
-    assert [s['step'] for s in early] == list(range(FIRST_STEPS)), early
-    gaps = np.diff([s['t'] for s in early])
-    print(f'first {FIRST_STEPS} states: largest gap {gaps.max() * 1e3:.1f} ms after step '
-          f'{early[int(np.argmax(gaps))]["step"]}, median {np.median(gaps) * 1e3:.2f} ms')
-    assert gaps.max() < FIRST_STEPS_GAP_S, f'a {gaps.max() * 1e3:.1f} ms stall'
-    left = [s for s in states if s['supervisor'] != ACTIVE]
-    assert not left, (left[:1], _plant_status(watch, start, reached['t'])[-1:])
 
 
 def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, tmp_path):

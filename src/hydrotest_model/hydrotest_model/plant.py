@@ -181,8 +181,12 @@ class Plant:
         self._k = 0
 
     def step(self, u: np.ndarray) -> None:
-        """Advance one control period with the valve command ``u`` (l,) [V] held."""
-        u = np.ascontiguousarray(u, dtype=np.float64)
+        """Advance one control period with the valve command ``u`` (l,) [V] held.
+
+        ``u`` is copied into a fresh writable array: a read-only view (a command decoded
+        from received bytes) would otherwise make numba compile or load another
+        specialization of the kernel in the middle of a control period."""
+        u = np.array(u, dtype=np.float64)
         if u.shape != (self._act.shape[1],):
             raise StateError(f'command must have shape ({self._act.shape[1]},), got {u.shape}')
         step_kernel(self._x, u, self.dt, self.substeps, self._body, self._act, self._geom)

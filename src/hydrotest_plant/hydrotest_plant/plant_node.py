@@ -164,12 +164,8 @@ class PlantNode(Node):
     # -- start-up and services ------------------------------------------------------------
 
     def _warm_up(self) -> None:
-        """Load the compiled kernels now, not in the first control period (then start over).
-
-        The command goes in as commands arrive: a read-only view of the received bytes,
-        which numba compiles (or loads) as a type of its own."""
-        received = np.frombuffer(self.plant.equilibrium_command.tobytes())
-        self.plant.step(received)
+        """Load the compiled kernels now, not in the first control period (then start over)."""
+        self.plant.step(self.plant.equilibrium_command)
         out = self.plant.outputs()
         self.supervisor.check(0, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
                               np.full(6, np.nan), False)

@@ -1,14 +1,13 @@
 """Test node: watch table states, valve commands and the nodes' status, as JSON lines.
 
-Usage: restart_watch.py [EVERY [FIRST]]. t is time.monotonic() [s] when the message was
+Usage: restart_watch.py [EVERY]. t is time.monotonic() [s] when the message was
 taken.
 
 - {"event": "state", "t", "step", "supervisor", "spool", "position", "speed", "rate"}:
   spool max |x_v| [m], position the six DOFs, speed max |dx, dy, dz| [m/s], rate max
   Bryant-angle rate [rad/s]. Printed for the first state, every state whose step is not
   the previous one + 1 (a gap, a restarted plant at step 0), every change of supervisor
-  state, every state whose step is a multiple of EVERY (default 50), and every state of
-  the steps below FIRST (default 0).
+  state, and every state whose step is a multiple of EVERY (default 50).
 - {"event": "command", "t", "step", "max_abs", "saturated"}: the same rule (first, step
   not previous + 1, every step multiple of EVERY), plus every change between a null
   command (all 0 V) and a non-null one.
@@ -42,7 +41,6 @@ def emit(t: float, **record) -> None:
 
 def main() -> None:
     every = int(sys.argv[1]) if len(sys.argv) > 1 else 50
-    first = int(sys.argv[2]) if len(sys.argv) > 2 else 0
     rclpy.init()
     node = rclpy.create_node('test_restart_watch')
     last = {'state_step': None, 'supervisor': None, 'command_step': None, 'null': None}
@@ -53,7 +51,7 @@ def main() -> None:
         step, supervisor = int(msg['step']), int(msg['supervisor'])
         previous = last['state_step']
         if (previous is None or step != previous + 1 or supervisor != last['supervisor']
-                or step % every == 0 or step < first):
+                or step % every == 0):
             spool = msg['spool']
             emit(t, event='state', step=step, supervisor=supervisor,
                  spool=float(np.max(np.abs(spool))) if spool.size else 0.0,

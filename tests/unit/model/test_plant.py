@@ -281,3 +281,15 @@ def test_plant_api(rig: Rig) -> None:
     assert static.models == PlantModels(MechanicsModel.LINEAR, HydraulicsModel.LINEAR,
                                         ValveModel.STATIC, FrictionModel.NONE)
     assert static.substeps == 3 and static.time == 0.0
+
+
+def test_a_read_only_command_needs_no_other_kernel_specialization(rig: Rig) -> None:
+    """Commands decoded from received bytes are read-only views; stepping with one must
+    not compile (or load) another numba specialization inside a control period."""
+    plant = Plant(rig)
+    plant.step(plant.equilibrium_command)
+    compiled = len(step_kernel.signatures)
+    received = np.frombuffer(plant.equilibrium_command.tobytes())
+    assert not received.flags.writeable
+    plant.step(received)
+    assert len(step_kernel.signatures) == compiled
