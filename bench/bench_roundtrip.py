@@ -66,8 +66,9 @@ def _echo(raw: bool, ready, cpu_out) -> None:
 
 
 def _ping(raw: bool, n: int) -> None:
-    ready, cpu_echo = multiprocessing.Event(), multiprocessing.Value('d', 0.0)
-    child = multiprocessing.Process(target=_echo, args=(raw, ready, cpu_echo))
+    context = multiprocessing.get_context('spawn')  # a fresh process: no inherited DDS state
+    ready, cpu_echo = context.Event(), context.Value('d', 0.0)
+    child = context.Process(target=_echo, args=(raw, ready, cpu_echo))
     child.start()
     ready.wait()
 

@@ -101,6 +101,9 @@ class ControllerNode(Node):
         self._null = np.zeros(n)
         self._home = np.asarray(self.law.rig.x1_home, dtype=float)
         self._state_lengths = {'pressure': n}
+        # fast for the emulated plant's states (l spools, frame R), checked for any other
+        self._state_in = cdr.Decoder(cdr.TABLE_STATE, {'pressure': n, 'spool': n}, 'R',
+                                     self._state_lengths)
         self._command_out = cdr.Encoder(cdr.VALVE_COMMAND, {'command': n})
         self._warm_up()
         self._reset_run()
@@ -133,10 +136,11 @@ class ControllerNode(Node):
         """Run the hot path once now (the compiled law loads in hundreds of ms the first time,
         and it must see the read-only arrays that decoded messages give)."""
         z = np.zeros(6)
-        data = cdr.Encoder(cdr.TABLE_STATE, {'pressure': self.n_act, 'spool': 0}).encode(
-            0, step=0, position=z, velocity=z, acceleration=z, pressure=self._null,
-            spool=np.zeros(0), supervisor=ACTIVE)
-        state = cdr.decode(cdr.TABLE_STATE, data, self._state_lengths)
+        data = cdr.Encoder(cdr.TABLE_STATE, {'pressure': self.n_act, 'spool': self.n_act},
+                           'R').encode(0, step=0, position=z, velocity=z, acceleration=z,
+                                       pressure=self._null, spool=self._null,
+                                       supervisor=ACTIVE)
+        state = self._state_in.decode(data)
         self.law.command_compiled(state['position'], state['velocity'], state['acceleration'],
                                   state['pressure'], np.zeros((4, 6)))
 
@@ -216,7 +220,7 @@ class ControllerNode(Node):
 
     def _on_state(self, data: bytes) -> None:
         try:
-            state = cdr.decode(cdr.TABLE_STATE, data, self._state_lengths)
+            state = self._state_in.decode(data)
         except cdr.MessageError as exc:
             self._reject_state('malformed', exc.step, exc.stamp_ns, str(exc))
             return

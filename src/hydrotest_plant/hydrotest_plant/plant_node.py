@@ -128,7 +128,7 @@ class PlantNode(Node):
         self._sensors_out = cdr.Encoder(cdr.ACTUATOR_STATE, {
             'length': n, 'velocity': n, 'pressure_a': n, 'pressure_b': n, 'spool': n},
             self.cfg.frame_id)
-        self._command_lengths = {'command': n}
+        self._command_in = cdr.Decoder(cdr.VALVE_COMMAND, {'command': n})
         # lockstep must not lose a sample (retry past a dead reader's lease); wall time
         # drops it and goes on (the watchdog covers what follows)
         retry_s = LOCKSTEP_RETRY_S if self.cfg.time_mode is TimeMode.LOCKSTEP else 0.0
@@ -229,7 +229,7 @@ class PlantNode(Node):
         lockstep = self.cfg.time_mode is TimeMode.LOCKSTEP
         step = self.plant.step_index
         try:
-            msg = cdr.decode(cdr.VALVE_COMMAND, data, self._command_lengths)
+            msg = self._command_in.decode(data)
             u = msg['command']
             if not np.all(np.isfinite(u)):
                 raise cdr.MessageError(f'non-finite values {u.tolist()}', msg['step'])
@@ -301,9 +301,11 @@ class PlantNode(Node):
             pressure=out.p, spool=out.x_v, supervisor=int(self.supervisor.state))
         self._state_pub.publish(self._state_data)
         t = self._timer.lap('publish_table_state', t)
-        self._actuator_pub.publish(self._sensors_out.encode(
-            stamp_ns, step=step, length=out.actuator_length, velocity=out.actuator_velocity,
-            pressure_a=out.p_A, pressure_b=out.p_B, spool=out.x_v))
+        if self._actuator_pub.get_subscription_count():  # sensor level, often unread
+            self._actuator_pub.publish(self._sensors_out.encode(
+                stamp_ns, step=step, length=out.actuator_length,
+                velocity=out.actuator_velocity, pressure_a=out.p_A, pressure_b=out.p_B,
+                spool=out.x_v))
         if step % self.cfg.clock_period_steps == 0:
             self._clock_pub.publish(ClockMsg(clock=time_from_ns(stamp_ns)))
         self._t = self._timer.lap('publish_sensors_clock', t)

@@ -99,6 +99,44 @@ def _string_end(offset: int, text: bytes) -> int:
     return offset + 4 + len(text) + 1
 
 
+def _plan(layout: Layout, lengths: dict[str, int],
+          frame_id: str) -> tuple[bytearray, list[tuple[Field, int, int, int]]]:
+    """The serialized message with its structure filled in (encapsulation, frame_id, the
+    count word of every sequence; values zero), and per field (field, offset of its data,
+    offset of its count word or -1, element count), offsets from the start of the buffer."""
+    sequences = {f.name for f in layout.fields if f.count == SEQUENCE}
+    if set(lengths) != sequences:
+        raise ValueError(f'{layout.type_name}: lengths for {sorted(lengths)}, but the '
+                         f'sequence fields are {sorted(sequences)}')
+    frame = frame_id.encode()
+    offset = _string_end(8, frame)
+    placed = []
+    for field in layout.fields:
+        size = _ITEM[field.kind]
+        if field.count == SEQUENCE:
+            count = int(lengths[field.name])
+            count_at = offset = _align(offset, 4)
+            offset += 4
+            offset = _align(offset, size) if count else offset
+        else:
+            count, count_at = field.count or 1, -1
+            offset = _align(offset, size)
+        placed.append((field, _HEADER + offset, _HEADER + count_at if count_at >= 0 else -1,
+                       count))
+        offset += size * count
+    buffer = bytearray(_HEADER + _align(offset, 4))
+    buffer[:_HEADER] = ENCAPSULATION
+    struct.pack_into('<I', buffer, _HEADER + 8, len(frame) + 1)
+    buffer[_HEADER + 12:_HEADER + 12 + len(frame)] = frame
+    for _, _, count_at, count in placed:
+        if count_at >= 0:
+            struct.pack_into('<I', buffer, count_at, count)
+    return buffer, placed
+
+
+_DTYPE = {'f8': '<f8', 'u8': '<u8', 'u1': 'u1', 'bool': 'u1'}
+
+
 class Encoder:
     """Serialize one message type with fixed sequence lengths into a reused buffer.
 
@@ -110,40 +148,9 @@ class Encoder:
 
     def __init__(self, layout: Layout, lengths: dict[str, int], frame_id: str = '') -> None:
         self.layout = layout
-        sequences = {f.name for f in layout.fields if f.count == SEQUENCE}
-        if set(lengths) != sequences:
-            raise ValueError(f'{layout.type_name}: lengths for {sorted(lengths)}, but the '
-                             f'sequence fields are {sorted(sequences)}')
-        frame = frame_id.encode()
-        offset = _string_end(8, frame)
-        placed = []
-        for field in layout.fields:
-            size = _ITEM[field.kind]
-            count = field.count
-            if count == SEQUENCE:
-                offset = _align(offset, 4)
-                count = int(lengths[field.name])
-                placed.append((field, offset, count))  # count word here, data after
-                offset += 4
-                offset = _align(offset, size) if count else offset
-                offset += size * count
-            else:
-                offset = _align(offset, size)
-                placed.append((field, offset, count))
-                offset += size * (count or 1)
-        self._buffer = bytearray(_HEADER + _align(offset, 4))
-        self._buffer[:_HEADER] = ENCAPSULATION
-        struct.pack_into('<I', self._buffer, _HEADER + 8, len(frame) + 1)
-        self._buffer[_HEADER + 12:_HEADER + 12 + len(frame)] = frame
-        self._views: dict[str, np.ndarray] = {}
-        for field, at, count in placed:
-            data_at = at
-            if field.count == SEQUENCE:
-                struct.pack_into('<I', self._buffer, _HEADER + at, count)
-                data_at = _align(at + 4, _ITEM[field.kind]) if count else at + 4
-            dtype = {'f8': '<f8', 'u8': '<u8', 'u1': 'u1', 'bool': 'u1'}[field.kind]
-            shape = (count if field.count else 1,)
-            self._views[field.name] = np.ndarray(shape, dtype, self._buffer, _HEADER + data_at)
+        self._buffer, placed = _plan(layout, lengths, frame_id)
+        self._views = {field.name: np.ndarray((count,), _DTYPE[field.kind], self._buffer, at)
+                       for field, at, _, count in placed}
 
     def encode(self, stamp_ns: int, **values: object) -> bytes:
         """The serialized message: header stamp from integer nanoseconds, then `values`."""
@@ -157,15 +164,17 @@ class Encoder:
         return bytes(self._buffer)
 
 
-@dataclass(frozen=True)
 class Decoded:
     """A decoded message: header stamp [ns], frame_id, and the fields by name (numpy arrays
     for arrays and sequences, int for integers, bool for bool). Arrays are read-only views
-    of the received bytes."""
+    of the received bytes. (A plain slotted class: one is made per message.)"""
 
-    stamp_ns: int
-    frame_id: str
-    values: dict[str, object]
+    __slots__ = ('stamp_ns', 'frame_id', 'values')
+
+    def __init__(self, stamp_ns: int, frame_id: str, values: dict[str, object]) -> None:
+        self.stamp_ns = stamp_ns
+        self.frame_id = frame_id
+        self.values = values
 
     def __getitem__(self, name: str) -> object:
         return self.values[name]
@@ -221,3 +230,42 @@ def decode(layout: Layout, data: bytes, lengths: dict[str, int] | None = None) -
                 step = values['step']
         offset += item * n
     return Decoded(stamp_ns, frame_id, values)
+
+
+class Decoder:
+    """Parse messages of one layout, fast when they have the expected shape.
+
+    A message of exactly the size and structure (frame_id, sequence counts) that
+    `expected` lengths and `frame_id` give, as one node sends another every period, is read
+    at precomputed offsets; any other goes through :func:`decode`, which checks it field by
+    field against `required` (the lengths the reader cannot do without) and raises
+    MessageError. Both give the same Decoded.
+    """
+
+    def __init__(self, layout: Layout, expected: dict[str, int], frame_id: str = '',
+                 required: dict[str, int] | None = None) -> None:
+        self.layout = layout
+        self.required = expected if required is None else required
+        template, placed = _plan(layout, expected, frame_id)
+        self._size = len(template)
+        end_of_frame = _HEADER + 12 + len(frame_id.encode()) + 1
+        structure = [(0, 2), (_HEADER + 8, end_of_frame)] + [
+            (count_at, count_at + 4) for _, _, count_at, _ in placed if count_at >= 0]
+        self._structure = [(a, b, bytes(template[a:b])) for a, b in structure]
+        self._frame_id = frame_id
+        self._fields = [(field.name, field.kind, at, count) for field, at, _, count in placed]
+
+    def decode(self, data: bytes) -> Decoded:
+        """The message; MessageError if it is not a well-formed one of the layout."""
+        if len(data) != self._size or any(data[a:b] != t for a, b, t in self._structure):
+            return decode(self.layout, data, self.required)
+        sec, nanosec = struct.unpack_from('<iI', data, _HEADER)
+        values: dict[str, object] = {}
+        for name, kind, at, count in self._fields:
+            if kind == 'f8':
+                values[name] = np.frombuffer(data, '<f8', count, at)
+            elif kind == 'u8':
+                (values[name],) = struct.unpack_from('<Q', data, at)
+            else:
+                values[name] = bool(data[at]) if kind == 'bool' else data[at]
+        return Decoded(sec * 1_000_000_000 + nanosec, self._frame_id, values)

@@ -124,3 +124,38 @@ def test_malformed_messages_raise_message_error_with_the_step_when_known():
     huge[4 + 8:4 + 12] = (10**6).to_bytes(4, 'little')  # frame_id length beyond the buffer
     with pytest.raises(cdr.MessageError, match='frame_id length'):
         cdr.decode(cdr.TABLE_STATE, bytes(huge))
+
+
+def _same_decoded(a: cdr.Decoded, b: cdr.Decoded) -> None:
+    assert (a.stamp_ns, a.frame_id, a.values.keys()) == (b.stamp_ns, b.frame_id, b.values.keys())
+    for name in a.values:
+        np.testing.assert_array_equal(a[name], b[name])
+        assert type(a[name]) is type(b[name]), name
+
+
+@pytest.mark.parametrize(('n_spool', 'frame_id'), [(8, 'R'), (0, 'R'), (8, 'other_frame')])
+def test_decoder_fast_path_and_fallback_agree_with_decode(n_spool, frame_id):
+    """The expected shape (8 spools, frame 'R') is read at fixed offsets, anything else by
+    decode(); both give what decode() gives for rclpy's own bytes."""
+    values, msg = _table_state(8, n_spool, frame_id, supervisor=1)
+    data = serialize_message(msg)
+    decoder = cdr.Decoder(cdr.TABLE_STATE, {'pressure': 8, 'spool': 8}, 'R', {'pressure': 8})
+    ours = cdr.Encoder(cdr.TABLE_STATE, {'pressure': 8, 'spool': n_spool}, frame_id).encode(
+        STAMP_NS, **values)
+    for raw in (data, ours):
+        _same_decoded(decoder.decode(raw), cdr.decode(cdr.TABLE_STATE, raw))
+    command = cdr.Encoder(cdr.VALVE_COMMAND, {'command': 8}).encode(
+        STAMP_NS, step=3, command=np.arange(8.0), saturated=True)
+    fast = cdr.Decoder(cdr.VALVE_COMMAND, {'command': 8})
+    _same_decoded(fast.decode(command), cdr.decode(cdr.VALVE_COMMAND, command))
+
+
+def test_decoder_checks_what_is_required():
+    decoder = cdr.Decoder(cdr.TABLE_STATE, {'pressure': 8, 'spool': 8}, 'R', {'pressure': 8})
+    values, _ = _table_state(7, 8, 'R')
+    short = cdr.Encoder(cdr.TABLE_STATE, {'pressure': 7, 'spool': 8}, 'R').encode(
+        STAMP_NS, **values)
+    with pytest.raises(cdr.MessageError, match='pressure has 7 values, expected 8'):
+        decoder.decode(short)
+    with pytest.raises(cdr.MessageError, match='truncated'):
+        decoder.decode(short[:60])
