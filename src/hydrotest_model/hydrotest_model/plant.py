@@ -166,7 +166,7 @@ class Plant:
         self._u_eq = equilibrium_command(rig, self.models)
         self._body, self._act, self._geom = self.arrays
         self._x = np.empty(n_states(rig.n_actuators))
-        self._y = np.empty(kernel.n_outputs(rig.n_actuators))
+        self._n_outputs = kernel.n_outputs(rig.n_actuators)
         self._slices = state_slices(rig.n_actuators)
         self._k = 0
         self.reset()
@@ -213,11 +213,15 @@ class Plant:
         return self._k * self.dt
 
     def outputs(self) -> PlantOutputs:
-        """Table motion, pressures, spools and actuator sensor signals of the current state."""
-        outputs_kernel(self._x, self._y, self._body, self._act, self._geom)
-        y, s, n_act = self._y, self._slices, self._act.shape[1]
+        """Table motion, pressures, spools and actuator sensor signals of the current state.
+
+        The arrays are views of output buffers made fresh for each call (never overwritten
+        later): cheaper than a copy per field on the 10 kHz path."""
+        y = np.empty(self._n_outputs)
+        outputs_kernel(self._x, y, self._body, self._act, self._geom)
+        s, n_act = self._slices, self._act.shape[1]
         p = self._x[s.p].copy()
         p_A, p_B = hydraulics.chamber_pressures(self.rig, p)
-        return PlantOutputs(self._k, self.time, y[0:6].copy(), y[6:12].copy(), y[12:18].copy(),
-                            p, self._x[s.x_v].copy(), y[18:18 + n_act].copy(),
-                            y[18 + n_act:18 + 2 * n_act].copy(), p_A, p_B)
+        return PlantOutputs(self._k, self.time, y[0:6], y[6:12], y[12:18], p,
+                            self._x[s.x_v].copy(), y[18:18 + n_act],
+                            y[18 + n_act:18 + 2 * n_act], p_A, p_B)
