@@ -31,6 +31,7 @@ from hydrotest_bringup.studies.runner import SETTLE, nominal_rig, study_signal
 from hydrotest_bringup.studies.tables import SignalLevel
 from hydrotest_controller.cases import Case
 from hydrotest_controller.laws import ControlLaw
+from hydrotest_model import envelope
 from hydrotest_model.rig import Rig
 from hydrotest_setpoints import Component, Composite, TaperedSineBurst, sample
 from hydrotest_setpoints.units import AmplitudeKind
@@ -72,13 +73,9 @@ class SweepPoint:
 
 
 def no_load_speed(rig: Rig) -> float:
-    """Slowest actuator's piston speed at full spool opening and zero load [m/s].
-
-    ``K_alpha sqrt(p0 / 2) x_v,max / A_K``: the valve flow of (2a) at p = 0 over the
-    piston area, the speed no controller can exceed.
-    """
-    flow = rig.K_alpha * math.sqrt(rig.supply_pressure / 2.0) * rig.spool_stroke
-    return float(np.min(flow / rig.piston_area))
+    """Slowest actuator's piston speed at full spool opening and zero load [m/s]: the speed
+    no controller can exceed (:func:`hydrotest_model.envelope.no_load_speed`, per actuator)."""
+    return float(np.min(envelope.no_load_speed(rig)))
 
 
 def time_scaled(signal: Composite, rate: float) -> Composite:
