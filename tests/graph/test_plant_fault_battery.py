@@ -188,6 +188,16 @@ def test_the_replay_tells_a_null_step_from_a_good_one(plant_battery, step):
     assert bad and bad[0].startswith(f'step {step + 1} '), bad[:3]
 
 
+def test_malformed_chunks_are_rejected_and_logged(plant_battery):
+    """After the good chunk the injector sends one with a position value missing and one
+    with NaN positions: both rejected by name, the good reference kept (the run completes,
+    the supervisor never trips on tracking)."""
+    log = plant_battery[3]
+    assert 'rejected setpoint chunk at step 0: 60 samples but [359, 360, 360, 360] values ' \
+        '(expected 360 each)' in log
+    assert 'rejected setpoint chunk at step 0: non-finite positions' in log
+
+
 def test_stale_commands_cost_no_step(plant_battery):
     """Every fault counted once, and the last good command answers the last step."""
     final = plant_battery[0]['final_status']

@@ -40,6 +40,7 @@ from hydrotest_model.envelope import envelope_violations
 from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
 from hydrotest_ros import cdr
+from hydrotest_ros.conversions import setpoint_block
 from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
@@ -100,10 +101,9 @@ class ControllerNode(Node):
         self.n_act = n = self.law.n_actuators
         self._null = np.zeros(n)
         self._home = np.asarray(self.law.rig.x1_home, dtype=float)
-        self._state_lengths = {'pressure': n}
         # fast for the emulated plant's states (l spools, frame R), checked for any other
         self._state_in = cdr.Decoder(cdr.TABLE_STATE, {'pressure': n, 'spool': n}, 'R',
-                                     self._state_lengths)
+                                     {'pressure': n})
         self._command_out = cdr.Encoder(cdr.VALVE_COMMAND, {'command': n})
         self._warm_up()
         self._reset_run()
@@ -155,9 +155,9 @@ class ControllerNode(Node):
     # -- reference ---------------------------------------------------------------------------
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
-        start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
+        start, total = int(chunk.start_step), int(chunk.total_steps)
         try:
-            block = self._chunk_block(chunk, start, count, total)
+            block = self._chunk_block(chunk, start, total)
         except ValueError as exc:
             self._rejected_chunks += 1
             self._fault('chunk', f'rejected setpoint chunk at step {start}: {exc}; holding from '
@@ -178,24 +178,15 @@ class ControllerNode(Node):
         while self._pending and self._ready(self._pending[0]['step']):
             self._answer(self._pending.popleft())
 
-    def _chunk_block(self, chunk: SetpointChunk, start: int, count: int,
-                     total: int) -> np.ndarray:
+    def _chunk_block(self, chunk: SetpointChunk, start: int, total: int) -> np.ndarray:
         """The chunk as (count, 4, 6), or ValueError saying what is wrong with it."""
-        arrays = [np.asarray(a, dtype=float) for a in
-                  (chunk.position, chunk.velocity, chunk.acceleration, chunk.jerk)]
-        if any(a.shape != (6 * count,) for a in arrays):
-            raise ValueError(f'{count} samples but {[a.size for a in arrays]} values '
-                             f'(expected {6 * count} each)')
-        if count == 0 or start + count > total:
-            raise ValueError(f'samples {start}..{start + count - 1} outside the test of '
-                             f'{total} steps')
+        block = setpoint_block(chunk)
         if self._reference is not None and (total != self._reference.shape[0]
                                             or chunk.dt != self._dt):
             raise ValueError(f'total_steps {total}, dt {chunk.dt} differ from the first chunk '
                              f'({self._reference.shape[0]}, {self._dt})')
         if not (np.isfinite(chunk.dt) and chunk.dt > 0.0):
             raise ValueError(f'dt {chunk.dt} s must be finite and > 0')
-        block = np.stack([a.reshape(count, 6) for a in arrays], axis=1)
         violations = envelope_violations(self.law.rig, block, start_step=start)
         if violations:
             raise ValueError('; '.join(str(v) for v in violations[:3]))

@@ -36,7 +36,7 @@ from hydrotest_plant.supervisor import (
     Trip,
 )
 from hydrotest_ros import cdr
-from hydrotest_ros.conversions import time_from_ns
+from hydrotest_ros.conversions import setpoint_block, time_from_ns
 from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
@@ -173,18 +173,22 @@ class PlantNode(Node):
         self.plant.reset()
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
-        position = np.asarray(chunk.position, dtype=float)
         start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
-        if (position.shape != (6 * count,) or not np.all(np.isfinite(position))
-                or start + count > total or (self._total_steps not in (None, total))):
-            self._fault('chunk', f'rejected setpoint chunk at step {start}: {count} samples, '
-                        f'{position.size} position values, total {total}')
+        try:
+            position = setpoint_block(chunk)[:, 0]
+            if not np.all(np.isfinite(position)):
+                raise ValueError('non-finite positions')
+            if self._total_steps not in (None, total):
+                raise ValueError(f'total_steps {total} differs from the first chunk\'s '
+                                 f'{self._total_steps}')
+        except ValueError as exc:
+            self._fault('chunk', f'rejected setpoint chunk at step {start}: {exc}')
             return
         if self._total_steps is None:
             self._total_steps = total
             self._reference_position = np.full((total, 6), np.nan)
             self.get_logger().info(f'test signal: {total} steps')
-        self._reference_position[start:start + count] = position.reshape(count, 6)
+        self._reference_position[start:start + count] = position
         self._reference_end = max(self._reference_end, start + count)
 
     def _check_barrier(self) -> None:

@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 from builtin_interfaces.msg import Time
 
-from hydrotest_msgs.msg import ActuatorState, TableState, ValveCommand
+from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
 
 
 class TableStateArrays(NamedTuple):
@@ -51,18 +51,20 @@ def table_state_msg(arrays: TableStateArrays, frame_id: str = 'R') -> TableState
     return fill_table_state(msg, arrays)
 
 
-def fill_actuator_state(msg: ActuatorState, step: int, stamp_ns: int, length: np.ndarray,
-                        velocity: np.ndarray, p_A: np.ndarray, p_B: np.ndarray,
-                        spool: np.ndarray) -> ActuatorState:
-    """Write the per-actuator sensor signals (l,) each into an existing ActuatorState."""
-    msg.header.stamp = time_from_ns(stamp_ns)
-    msg.step = step
-    msg.length = _sequence(length)
-    msg.velocity = _sequence(velocity)
-    msg.pressure_a = _sequence(p_A)
-    msg.pressure_b = _sequence(p_B)
-    msg.spool = _sequence(spool)
-    return msg
+def setpoint_block(chunk: SetpointChunk) -> np.ndarray:
+    """The samples of a SetpointChunk as (count, 4, 6): position, velocity, acceleration,
+    jerk per step. ValueError if the arrays do not hold count x 6 values each or the samples
+    lie outside the test of total_steps (values are not judged here)."""
+    start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
+    arrays = [np.asarray(a, dtype=float) for a in
+              (chunk.position, chunk.velocity, chunk.acceleration, chunk.jerk)]
+    if any(a.shape != (6 * count,) for a in arrays):
+        raise ValueError(f'{count} samples but {[a.size for a in arrays]} values '
+                         f'(expected {6 * count} each)')
+    if count == 0 or start + count > total:
+        raise ValueError(f'samples {start}..{start + count - 1} outside the test of '
+                         f'{total} steps')
+    return np.stack([a.reshape(count, 6) for a in arrays], axis=1)
 
 
 def _sequence(values: np.ndarray) -> array.array:

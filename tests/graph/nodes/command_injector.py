@@ -2,7 +2,8 @@
 
 Usage: command_injector.py SPEC_JSON, SPEC = {"total_steps": N, "faults": {"k": FAULT}}.
 Publishes one SetpointChunk (steps 0..N-1, the table at rest at home: the plant needs
-total_steps to pass its start-up barrier), then answers every TableState of step k:
+total_steps to pass its start-up barrier) and two malformed ones the plant must reject
+(BAD_CHUNKS), then answers every TableState of step k:
 
 - no fault at k: the good command good_command(k) (0.2..1 V, different per valve and step,
   never the null command), step k;
@@ -58,6 +59,20 @@ STATE_FIELDS = ('position', 'velocity', 'acceleration', 'pressure', 'spool')
 def good_command(step: int, n: int) -> np.ndarray:
     """The good command of a step: 0.6 +/- 0.4 V, a different phase on every valve."""
     return 0.6 + 0.4 * np.sin(2.0 * np.pi * (step / 20.0 + np.arange(n) / n))
+
+
+BAD_CHUNKS = ('short', 'nan')
+"""Malformed chunks sent after the good one: a position value missing; NaN positions."""
+
+
+def bad_chunk(kind: str, total: int) -> SetpointChunk:
+    """A chunk over the whole test that the plant must reject (see BAD_CHUNKS)."""
+    chunk = SetpointChunk(start_step=0, dt=DT_NS * 1e-9, count=total, total_steps=total,
+                          last=True)
+    chunk.position = ([0.0] * (6 * total - 1) if kind == 'short'
+                      else [math.nan] * (6 * total))
+    chunk.velocity = chunk.acceleration = chunk.jerk = [0.0] * (6 * total)
+    return chunk
 
 
 def main() -> None:
@@ -144,6 +159,9 @@ def main() -> None:
         chunk.position = np.tile(rig.x1_home, total).tolist()
         chunk.velocity = chunk.acceleration = chunk.jerk = [0.0] * (6 * total)
         chunk_pub.publish(chunk)
+        for bad in BAD_CHUNKS:  # the plant must reject both and keep the good reference
+            chunk_pub.publish(bad_chunk(bad, total))
+            spin_until(lambda: False, PACE_S)  # one chunk-fault log line a second
         n_faults = 0
         while len(result['states']) < total:
             if not spin_until(lambda: inbox, 30.0):
