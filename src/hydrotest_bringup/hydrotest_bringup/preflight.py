@@ -19,7 +19,6 @@ command-line option) and what is allowed.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import importlib
 from pathlib import Path
 
@@ -38,7 +37,7 @@ from hydrotest_bringup.monitor import NODE_NAMES
 from hydrotest_controller.cases import Case
 from hydrotest_plant.config import plant_config
 from hydrotest_ros.parameter_sources import ParameterFileError, Source, parameter_sources
-from hydrotest_ros.parameters import ParameterError
+from hydrotest_ros.parameters import ParameterError, did_you_mean
 from hydrotest_setpoints.setpoint_node import checked_reference, reference_samples
 
 NODE_MODULES = {
@@ -64,7 +63,7 @@ def preflight(cfg: GraphConfig) -> None:
             if not any(s.applies_to(fqn) for fqn in nodes.values()):
                 raise PreflightError(f'{s.where}: section {s.pattern} is for no node of the '
                                      f'graph (nodes: {", ".join(nodes.values())})'
-                                     f'{_suggestion(s.pattern, list(nodes.values()))}')
+                                     f'{did_you_mean(s.pattern, list(nodes.values()))}')
     values = {key: node_values(key, params, nodes[key], cfg.params_file)
               for key, params in cfg.node_parameters().items()}
     if values[CONTROLLER]['case'] not in Case.__members__:
@@ -96,7 +95,7 @@ def node_values(key: tuple[str, str], parameters: dict[str, str], node: str,
                  if not source.file and source.name in options else source.where)
         if source.name not in known:
             raise PreflightError(f'{where}: unknown parameter {source.name!r} of {node}'
-                                 f'{_suggestion(source.name, known)}; known: {", ".join(known)}')
+                                 f'{did_you_mean(source.name, known)}; known: {", ".join(known)}')
         if source.name in params:
             try:
                 params[source.name].check(source.value, node, where)
@@ -111,8 +110,3 @@ def _sources(argv: list[str]) -> tuple[Source, ...]:
         return parameter_sources(argv)
     except ParameterFileError as exc:
         raise PreflightError(str(exc)) from None
-
-
-def _suggestion(wanted: str, candidates: list[str]) -> str:
-    close = difflib.get_close_matches(wanted, candidates, n=1)
-    return f' (did you mean {close[0]!r}?)' if close else ''

@@ -177,7 +177,7 @@ def check_overrides(nodes: Sequence[Node], sources: Sequence[Source]) -> None:
         if not reached:
             if not s.file:
                 raise ParameterError(f'{s.where}: no node {s.pattern} in this process (nodes: '
-                                     f'{", ".join(fqns)}){_suggestion(s.pattern, fqns)}')
+                                     f'{", ".join(fqns)}){did_you_mean(s.pattern, fqns)}')
             continue
         declared = [node.has_parameter(s.name) for node in reached]
         if not (any(declared) if s.is_wildcard else all(declared)):
@@ -189,7 +189,7 @@ def check_overrides(nodes: Sequence[Node], sources: Sequence[Source]) -> None:
 def _known(name: str, nodes: Sequence[Node], names: Iterable[str] = ()) -> str:
     """' (did you mean 'dt'?); known: a, b, c' for the parameters of ``nodes`` (+ ``names``)."""
     known = sorted(set(names).union(*(node.list_parameters([], 0).names for node in nodes)))
-    return f'{_suggestion(name, known)}; known: {", ".join(known)}'
+    return f'{did_you_mean(name, known)}; known: {", ".join(known)}'
 
 
 def _where(sources: Sequence[Source], name: str, value: Any) -> str:
@@ -199,7 +199,7 @@ def _where(sources: Sequence[Source], name: str, value: Any) -> str:
     return ' and '.join(s.where for s in same[-1:] or given)
 
 
-def _suggestion(wanted: str, candidates: Sequence[str]) -> str:
+def did_you_mean(wanted: str, candidates: Sequence[str]) -> str:
     """' (did you mean 'dt'?)' for the closest candidate, '' if none is close."""
     close = difflib.get_close_matches(wanted, candidates, n=1)
     return f' (did you mean {close[0]!r}?)' if close else ''
