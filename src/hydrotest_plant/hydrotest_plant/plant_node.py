@@ -167,9 +167,9 @@ class PlantNode(Node):
         """Load the compiled kernels now, not in the first control period (then start over)."""
         self.plant.step(self.plant.equilibrium_command)
         out = self.plant.outputs()
-        self.supervisor.check(0, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
-                              np.full(6, np.nan), False)
-        self.supervisor = Supervisor(self.cfg.rig, self.cfg.limits, self.cfg.dt)
+        Supervisor(self.cfg.rig, self.cfg.limits, self.cfg.dt).check(  # a throwaway one
+            0, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
+            np.full(6, np.nan), False)
         self.plant.reset()
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
