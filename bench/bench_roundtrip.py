@@ -4,7 +4,9 @@ For both ways of handling the messages (rclpy message objects; serialized CDR wr
 and read by hydrotest_ros.cdr, as the nodes do) prints the median and p99 round trip
 [us], the implied lockstep real-time factor at 10 kHz (100 us / round trip), and the CPU
 time each process spends per round trip [us] (what limits a graph of several processes
-on few cores). Control QoS as in the graph.
+on few cores); each with idle CPUs free to sleep and with the wake-up latency request the
+plant holds while running (hydrotest_ros.wakeup_latency: idle CPUs poll). Control QoS as in
+the graph.
 Usage: scripts/in_env.sh python bench/bench_roundtrip.py [N]
 """
 from __future__ import annotations
@@ -65,7 +67,7 @@ def _echo(raw: bool, ready, cpu_out) -> None:
         rclpy.try_shutdown()
 
 
-def _ping(raw: bool, n: int) -> None:
+def _ping(raw: bool, n: int, label: str) -> None:
     context = multiprocessing.get_context('spawn')  # a fresh process: no inherited DDS state
     ready, cpu_echo = context.Event(), context.Value('d', 0.0)
     child = context.Process(target=_echo, args=(raw, ready, cpu_echo))
@@ -115,16 +117,26 @@ def _ping(raw: bool, n: int) -> None:
     child.join()
     rtt_us = sorted(1e6 * r for r in rtt[n // 10:])
     median = statistics.median(rtt_us)
-    print(f'{"raw CDR" if raw else "messages"}: round trip over {len(rtt_us)} steps: median '
-          f'{median:.0f} us, p99 {rtt_us[int(0.99 * len(rtt_us))]:.0f} us -> lockstep RTF at '
-          f'10 kHz <= {100.0 / median:.2f}; CPU per round trip: ping {1e6 * cpu_ping / n:.0f} '
-          f'us, echo {1e6 * cpu_echo.value / n:.0f} us')
+    p99 = rtt_us[int(0.99 * len(rtt_us))]
+    print(f'{label}, {"raw CDR" if raw else "messages"}: round trip over {len(rtt_us)} '
+          f'steps: median {median:.0f} us, p99 {p99:.0f} us -> lockstep RTF at 10 kHz <= '
+          f'{100.0 / median:.2f}; CPU per round trip: ping {1e6 * cpu_ping / n:.0f} us, '
+          f'echo {1e6 * cpu_echo.value / n:.0f} us')
 
 
 def main() -> None:
+    from hydrotest_ros.wakeup_latency import OFF, WakeupLatencyRequest
+
     n = int(sys.argv[1]) if len(sys.argv) > 1 else N_DEFAULT
-    for raw in (False, True):
-        _ping(raw, n)
+    for latency_us in (OFF, 0):
+        request = WakeupLatencyRequest(latency_us)
+        label = ('idle CPUs sleep' if latency_us == OFF
+                 else f'wake-up latency request {request.status}')
+        try:
+            for raw in (False, True):
+                _ping(raw, n, label)
+        finally:
+            request.release()
 
 
 if __name__ == '__main__':

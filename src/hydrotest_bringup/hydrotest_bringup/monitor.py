@@ -32,13 +32,15 @@ class MonitorResult:
     """As the plant measured it: wall time from the barrier to completion, steps, RTF, and
     the mean microseconds per step of each phase of the lockstep period; and the CPU time
     per step of every node process (or of this process for a composed graph) from the
-    start of the run to its completion [us]."""
+    start of the run to its completion [us]; what the plant's wake-up latency request got
+    (hydrotest_ros.wakeup_latency)."""
 
     wall_s: float
     steps: int
     real_time_factor: float
     us_per_step: dict[str, float]
     cpu_us_per_step: dict[str, float]
+    wakeup_latency: str
 
 
 def cpu_seconds(procs: dict[tuple[str, str], subprocess.Popen]) -> dict[str, float]:
@@ -127,7 +129,8 @@ class GraphMonitor(Node):
         cpu = ({name: 1e6 * (cpu_end[name] - cpu_start[name]) / steps
                 for name in cpu_start if name in cpu_end} if cpu_start and cpu_end else {})
         return MonitorResult(float(self.completion['wall_s']), steps,
-                             float(self.completion['real_time_factor']), phases, cpu)
+                             float(self.completion['real_time_factor']), phases, cpu,
+                             self.completion.get('wakeup_latency', 'unknown'))
 
     def _print_progress(self, final: bool = False) -> None:
         total = self.last_step + 1 if self.last_step >= 0 else 0

@@ -14,6 +14,7 @@ hydrotest_plant:
     valve_bandwidth_hz: 0.0      # Hz, 0: rig file
     dry_friction: -1.0           # N, < 0: rig file
     frame_id: R
+    wakeup_latency_us: 0         # us, PM QoS request while running (0: idle CPUs poll; -1: none)
     # Supervisor limits (hydrotest_plant.supervisor): threshold in the unit shown and the
     # action when it is crossed: off | warn | hold (freeze the test, ramp to rest) | stop
     # (valves at null until re-armed). The command-staleness threshold is command_timeout_s.

@@ -34,6 +34,7 @@ class PlantConfig:
     frame_id: str
     limits: Limits
     lockstep_command_timeout_s: float
+    wakeup_latency_us: int
 
 
 def limit_values(values: dict) -> dict[str, tuple[float, str]]:
@@ -70,4 +71,5 @@ def plant_config(values: dict) -> PlantConfig:
         expected_subscribers=values['expected_subscribers'],
         clock_period_steps=values['clock_period_steps'], auto_arm=values['auto_arm'],
         frame_id=values['frame_id'], limits=limits,
-        lockstep_command_timeout_s=values['lockstep_command_timeout_s'])
+        lockstep_command_timeout_s=values['lockstep_command_timeout_s'],
+        wakeup_latency_us=values['wakeup_latency_us'])

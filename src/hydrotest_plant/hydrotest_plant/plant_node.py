@@ -56,6 +56,7 @@ from hydrotest_ros.topics import (
     TABLE_STATE,
     VALVE_COMMAND,
 )
+from hydrotest_ros.wakeup_latency import OFF, WakeupLatencyRequest
 
 PLANT_STATUS = 'hydrotest: plant'
 STEP_PHASES = ('wait_for_command', 'command_in', 'integrate', 'outputs', 'publish_table_state',
@@ -81,6 +82,10 @@ PARAMS = (
           0.0, 100000.0),
     Param('dry_friction', -1.0, 'override of the rig file F_R [N]; < 0: rig file', -1.0, 1e6),
     Param('frame_id', 'R', 'frame of the table state (inertial frame R)'),
+    Param('wakeup_latency_us', 0, 'while a run is on, keep idle CPUs out of idle states with '
+          'a longer exit latency (Linux PM QoS, /dev/cpu_dma_latency; hydrotest_ros.'
+          f'wakeup_latency) [us]; 0: idle CPUs poll (halves the lockstep round trip on a '
+          f'VM, costs power); {OFF}: leave the system as it is', OFF, 1_000_000),
     *(param for i, spec in enumerate(LIMITS) for param in (
         () if i == STALENESS else
         (Param(f'limits.{spec.name}', DEFAULT_LIMITS[spec.name][0],
@@ -122,6 +127,7 @@ class PlantNode(Node):
         self._stats_wall, self._stats_step = time.monotonic(), 0
         self._timer = PhaseTimer(STEP_PHASES)
         self._t = PhaseTimer.now()
+        self._wakeup_latency = WakeupLatencyRequest(OFF)
         self._state_data = b''
         self._state_out = cdr.Encoder(cdr.TABLE_STATE, {'pressure': n, 'spool': n},
                                       self.cfg.frame_id)
@@ -198,10 +204,12 @@ class PlantNode(Node):
             return
         self._barrier.cancel()
         self._state = RunState.RUNNING
+        self._wakeup_latency = WakeupLatencyRequest(self.cfg.wakeup_latency_us)
         self._run_started = self._stats_wall = self._last_command_wall = time.monotonic()
         self._timer = PhaseTimer(STEP_PHASES)
         self._t = PhaseTimer.now()
-        self.get_logger().info(f'barrier passed ({subscribers} subscribers): running')
+        self.get_logger().info(f'barrier passed ({subscribers} subscribers): running; '
+                               f'wake-up latency request {self._wakeup_latency.status}')
         self._announce()
         if self.cfg.time_mode is TimeMode.WALL:
             self._wall_timer = self.create_timer(1.0 / self.cfg.wall_rate_hz, self._wall_tick,
@@ -331,7 +339,10 @@ class PlantNode(Node):
     def _complete(self) -> None:
         self._state = RunState.COMPLETE
         wall = time.monotonic() - self._run_started
+        wakeup_latency = self._wakeup_latency.status
+        self._wakeup_latency.release()
         self._completion = {
+            'wakeup_latency': wakeup_latency,
             'wall_s': f'{wall:.6f}',
             'real_time_factor': f'{self.plant.step_index * self.cfg.dt / wall:.4f}',
             'supervisor': self.supervisor.state.name.lower(),
@@ -383,6 +394,7 @@ class PlantNode(Node):
                  'saturated_commands': self._saturated, 'rejected_commands': self._rejected,
                  'watchdog_trips': supervisor.trips['command_staleness'],
                  'time_mode': self.cfg.time_mode.value,
+                 'wakeup_latency': self._wakeup_latency.status,
                  # lag: how far the reference runs ahead of the plant, and how many steps
                  # ago the last good command was (0 in a clean lockstep run)
                  'setpoint_lead_steps': self._reference_end - step,
@@ -400,6 +412,12 @@ class PlantNode(Node):
         array = DiagnosticArray(status=[status, self._run_status()])
         array.header.stamp = time_from_ns(self.plant.step_index * self._dt_ns)
         self._diag_pub.publish(array)
+
+
+    def destroy_node(self) -> None:
+        """Drop the wake-up latency request with the node (SIGINT before completion)."""
+        self._wakeup_latency.release()
+        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> int:
