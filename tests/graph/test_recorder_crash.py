@@ -111,13 +111,15 @@ def test_sigkill_then_recover_loses_at_most_one_split_interval(processes, tmp_pa
 
 def test_sigint_finalizes_every_file(processes, tmp_path):
     """SIGINT finalizes the open file: readable without recovery, only in-flight messages
-    (< LOSS_MARGIN_S before the stop) missing."""
+    (< LOSS_MARGIN_S before the stop) missing; the signal interrupts no callback (no
+    KeyboardInterrupt half-way through a write)."""
     bag = tmp_path / 'bag'
     recorder = _record_past_two_intervals(processes, bag)
     stopped_at = time.time_ns()
     recorder.send_signal(signal.SIGINT)
     _, err = recorder.communicate(timeout=30)
     assert recorder.returncode == 0, err
+    assert 'Traceback' not in err and 'KeyboardInterrupt' not in err, err
 
     files = sorted(p.name for p in bag.glob('*.mcap'))
     assert sorted(f['path'] for f in _finalized(bag)) == files

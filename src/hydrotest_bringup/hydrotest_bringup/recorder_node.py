@@ -3,7 +3,11 @@
 Subscriptions take the serialized CDR bytes (raw=True) and the writer stores them
 unchanged, except that a message from a publisher in this process (Fast DDS hands it over
 unpadded) gets the zero padding to a multiple of 4 bytes that it carries between processes,
-so that a composed graph records the same bytes as separate processes. Log time is the
+so that a composed graph records the same bytes as separate processes. The data
+subscriptions belong to a second node, `<name>_streams`, that no executor spins: a timer
+drains them every `drain_period_s` (many messages per wake-up instead of an executor
+dispatch per message, the recorder's main cost at 40 k messages/s; DDS keeps what arrives
+in between, reliable KEEP_ALL, so nothing is lost). Log time is the
 message's own stamp (every hydrotest topic starts with one), i.e. simulated time in
 lockstep, so that two identical runs log identically.
 When the plant announces RunState.COMPLETE the recorder drains (finalizes once no
@@ -42,9 +46,20 @@ PARAMS = (
     Param('topics', list(TOPIC_TYPES), 'topics to record (types from the hydrotest graph)'),
     Param('drain_quiet_s', 0.5, 'after run completion, finalize once no message arrived for '
           'this long [s]', 0.05, 60.0),
+    Param('drain_period_s', 0.002, 'wall time between drains of the subscriptions [s]',
+          1e-4, 1.0),
     Param('provenance_roles', [''], 'roles of the provenance files (rig, controller, signal)'),
     Param('provenance_files', [''], 'configuration files stored in the bag, one per role'),
 )
+
+
+MAX_DRAIN = 20_000
+"""Most messages taken from one subscription per drain (the timers stay responsive)."""
+
+
+def _never_called(_data: bytes) -> None:
+    """Callback of the drained subscriptions: their node is never spun."""
+    raise AssertionError('the recorder streams node must not be spun')
 
 
 def stamp_ns(data: bytes) -> int:
@@ -80,23 +95,41 @@ class RecorderNode(Node):
         self._finalized = False
         self._last_arrival_ns = 0
         self._error = ''
+        # not spun by any executor: drained by the timer below (no per-message dispatch)
+        self._streams = Node(f'{self.get_name()}_streams', namespace=self.get_namespace(),
+                             context=self.context, use_global_arguments=False,
+                             start_parameter_services=False)
+        self._subscriptions_to_drain = []
         for topic in cfg['topics']:
             self._writer.add_topic(topic, TOPIC_TYPES[topic])
-            self.create_subscription(message_class(TOPIC_TYPES[topic]), topic,
-                                     lambda data, topic=topic: self._record(topic, data),
-                                     CONTROL_QOS, raw=True)
+            self._subscriptions_to_drain.append((topic, self._streams.create_subscription(
+                message_class(TOPIC_TYPES[topic]), topic, _never_called, CONTROL_QOS,
+                raw=True)))
         self._diagnostics_in = self.create_subscription(
             DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, CONTROL_QOS)
         self._status_pub = GuardedPublisher(
             self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS),
             FaultLog(self.get_logger().error))
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # runs on when simulated time stops
+        self._drain_timer = self.create_timer(cfg['drain_period_s'], self._drain, clock=steady)
         self.create_timer(0.05, self._tick, clock=steady)
         self.create_timer(1.0, self._publish_status, clock=steady)
         self.get_logger().info(f'recording {len(cfg["topics"])} topics to {cfg["bag_path"]}')
 
+    def _drain(self) -> None:
+        """Take and record what every subscription holds (at most MAX_DRAIN each)."""
+        for topic, subscription in self._subscriptions_to_drain:
+            handle = subscription.handle
+            with handle:
+                for _ in range(MAX_DRAIN):
+                    taken = handle.take_message(subscription.msg_type, True)
+                    if taken is None:
+                        break
+                    self._record(topic, taken[0])
+
     def _record(self, topic: str, data: bytes) -> None:
-        self._last_arrival_ns = time.monotonic_ns()
+        if topic != DIAGNOSTICS:  # status goes on after the run: not what the drain awaits
+            self._last_arrival_ns = time.monotonic_ns()
         if self._finalized or self._error:
             return
         if len(data) % 4:  # from this process: unpadded; pad as the wire does (zeros to 4)
@@ -157,11 +190,15 @@ class RecorderNode(Node):
         self._status_pub.publish(array)
 
     def destroy_node(self) -> None:
-        """SIGINT or shutdown: finalize whatever was recorded (a no-op after an error)."""
+        """SIGINT or shutdown: record what DDS still holds, finalize (a no-op after an
+        error)."""
+        self.destroy_timer(self._drain_timer)
         try:
+            self._drain()
             self._writer.close()
         except (OSError, BagError) as exc:
             self.get_logger().error(f'finalizing the bag failed: {type(exc).__name__}: {exc}')
+        self._streams.destroy_node()
         super().destroy_node()
 
 

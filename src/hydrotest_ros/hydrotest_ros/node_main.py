@@ -1,6 +1,7 @@
 """The Jazzy node main() pattern, once for every hydrotest node (ros2/demos style)."""
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Callable
 
@@ -26,19 +27,22 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
     """Init rclpy, build the node(s), spin until SIGINT or shutdown, clean up; return exit code.
 
     SIGINT (Ctrl-C) and an external shutdown end the node normally (exit 0), so that
-    Fast DDS releases its shared-memory segments. A configuration error ends it with
-    exit code 2 and a one-line message on stderr, before the node spins: a malformed
-    params file or -p rule (before rclpy.init); an unknown key of the node's own or a
-    value of the wrong type or out of range (when the node declares its parameters);
-    whatever else its constructor raises (CONFIG_ERRORS); a wildcard key no node takes
-    or a -p rule for a node the process lacks (once all are built; the constructors'
-    log lines come first then). See hydrotest_ros.parameters.
+    Fast DDS releases its shared-memory segments. SIGINT does not raise KeyboardInterrupt
+    inside whatever callback runs (a recorder half-way through writing a message): rclpy's
+    handler shuts the context down and the spin loop ends after the callback.
+    A configuration error ends it with exit code 2 and a one-line message on stderr,
+    before the node spins: a malformed params file or -p rule (before rclpy.init); an
+    unknown key of the node's own or a value of the wrong type or out of range (when the
+    node declares its parameters); whatever else its constructor raises (CONFIG_ERRORS);
+    a wildcard key no node takes or a -p rule for a node the process lacks (once all are
+    built; the constructors' log lines come first then). See hydrotest_ros.parameters.
     """
     label = getattr(make_node, '__name__', 'node')
     try:
         sources = parameter_sources(sys.argv if args is None else args)
     except ParameterFileError as exc:
         return _config_error(label, exc)
+    signal.signal(signal.SIGINT, _ignore)  # rclpy's handler (installed by init) shuts down
     try:
         rclpy.init(args=args)
     except _rclpy.RCLError as exc:  # what rcl refuses beyond the checks above
@@ -65,6 +69,10 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _ignore(_signum: int, _frame: object) -> None:
+    """Python-level SIGINT handler: nothing to do beyond rclpy's shutdown."""
 
 
 def _config_error(label: str, message: object) -> int:
