@@ -51,19 +51,25 @@ def kernel_figures() -> dict[str, float]:
 
 
 def graph_figures(duration_s: float = 1.0) -> dict[str, object]:
-    """Lockstep RTF of the graph (processes, composed), per-step breakdown, recorder losses."""
+    """Lockstep RTF of the graph in every layout, recorded and not, with the plant's
+    per-step breakdown, the CPU time per step of every process, the recorder's losses and
+    what the plant's wake-up latency request got."""
     from hydrotest_bringup.graph import GraphConfig, Layout, run_graph
 
     figures: dict[str, object] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for layout in Layout:
-            bag = Path(tmp) / layout.value
-            result = run_graph(GraphConfig(duration_s=duration_s, bag=bag, layout=layout),
-                               progress=False)
-            history = read_history(bag)
-            figures[f'graph_{layout.value}_rtf'] = result.real_time_factor
-            figures[f'graph_{layout.value}_us_per_step'] = result.us_per_step
-            figures[f'graph_{layout.value}_cpu_us_per_step'] = result.cpu_us_per_step
-            figures[f'graph_{layout.value}_recorder_lost'] = int(
-                result.steps - history.steps.size + np.isnan(history.command[:, 0]).sum())
+            for record in (True, False):
+                bag = Path(tmp) / layout.value if record else None
+                result = run_graph(GraphConfig(duration_s=duration_s, bag=bag, layout=layout),
+                                   progress=False)
+                name = f'graph_{layout.value}' + ('' if record else '_no_record')
+                figures[f'{name}_rtf'] = result.real_time_factor
+                figures[f'{name}_us_per_step'] = result.us_per_step
+                figures[f'{name}_cpu_us_per_step'] = result.cpu_us_per_step
+                figures[f'{name}_wakeup_latency'] = result.wakeup_latency
+                if record:
+                    history = read_history(bag)
+                    figures[f'{name}_recorder_lost'] = int(
+                        result.steps - history.steps.size + np.isnan(history.command[:, 0]).sum())
     return figures

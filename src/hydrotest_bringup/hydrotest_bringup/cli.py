@@ -37,7 +37,8 @@ def _up(args: argparse.Namespace) -> int:
                       time_mode=args.time_mode, wall_rate_hz=args.wall_rate_hz,
                       bag=None if args.no_record else Path(args.bag), overwrite=args.overwrite,
                       layout=Layout(args.layout), timeout_s=args.timeout_s,
-                      params_file=Path(args.params_file) if args.params_file else None)
+                      params_file=Path(args.params_file) if args.params_file else None,
+                      cpu_affinity=args.cpu_affinity == 'auto')
     try:
         preflight(cfg)  # before any process starts
     except PreflightError as exc:
@@ -50,6 +51,8 @@ def _up(args: argparse.Namespace) -> int:
                                         for phase, us in result.us_per_step.items()))
     print('CPU per step [us]: ' + ', '.join(f'{name} {us:.1f}'
                                             for name, us in result.cpu_us_per_step.items()))
+    print(f'wake-up latency request (PM QoS): {result.wakeup_latency}; CPU affinity: '
+          + (', '.join(f'{name} {cpu}' for name, cpu in result.cpus.items()) or 'none'))
     if result.bag is not None:
         print_bag_grades(result.bag)
     return 0
@@ -98,8 +101,10 @@ def _bench(args: argparse.Namespace) -> int:
         print(json.dumps(figures))
     else:
         for key, value in figures.items():
-            shown = (', '.join(f'{k} {v:.1f}' for k, v in value.items())
-                     if isinstance(value, dict) else f'{value:.3f}')
+            if isinstance(value, dict):
+                shown = ', '.join(f'{k} {v:.1f}' for k, v in value.items())
+            else:
+                shown = value if isinstance(value, str) else f'{value:.3f}'
             print(f'{key:36s} {shown}')
     return 0
 
@@ -155,6 +160,9 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument('--overwrite', action='store_true', help='replace an existing bag')
     up.add_argument('--no-record', action='store_true', help='run without the recorder')
     up.add_argument('--timeout-s', type=float, default=600.0)
+    up.add_argument('--cpu-affinity', default='auto', choices=['auto', 'off'],
+                    help='auto: pin the lockstep loop to CPUs of its own, the other nodes to '
+                    'the rest; off: leave placement to the scheduler')
     up.add_argument('--params-file', help='ROS parameter YAML for the nodes (sections by node '
                     'name, e.g. hydrotest_plant: limits), given to every node')
     up.set_defaults(func=_up)

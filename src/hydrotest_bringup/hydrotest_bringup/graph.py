@@ -10,6 +10,8 @@ table_state and valve_command go from plant to controller and back in-process
 The loop mode hosts only plant and controller in-process (the lockstep hop without DDS)
 and runs the setpoint node and the recorder as their own processes: on a machine with
 few cores the recorder then works beside the loop instead of inside it.
+Unless told otherwise the runner pins the loop's processes to CPUs of their own and the
+others to what remains (hydrotest_bringup.affinity).
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from hydrotest_bringup.affinity import available_cpus, cpu_plan, pin_process
 from hydrotest_bringup.errors import GraphError
 from hydrotest_bringup.executables import find_executable
 
@@ -61,6 +64,7 @@ class GraphConfig:
     layout: Layout = Layout.PROCESSES
     timeout_s: float = 600.0
     params_file: Path | None = None   # --params-file for every node (after the -p values)
+    cpu_affinity: bool = True         # pin the processes (hydrotest_bringup.affinity)
 
     def node_parameters(self) -> dict[tuple[str, str], dict[str, str]]:
         """ROS parameters of every node of the graph, as strings for `-p name:=value`."""
@@ -98,6 +102,21 @@ def ros_arguments(parameters: dict[str, str], node_name: str | None = None,
     return args
 
 
+THIS_PROCESS = ('hydrotest_bringup', 'hydrotest up')
+"""Key of the runner's own process in a CPU plan (it hosts the loop in Layout.LOOP)."""
+
+
+def graph_cpu_plan(cfg: GraphConfig, cpus: list[int]) -> dict[tuple[str, str], int]:
+    """CPU of each process of the run: the lockstep loop (plant and controller, or the
+    runner's process that hosts both) one CPU each, recorder and setpoint node the rest.
+    Empty when pinning is off or for the composed layout (one process)."""
+    if not cfg.cpu_affinity or cfg.layout is Layout.COMPOSED:
+        return {}
+    critical = [THIS_PROCESS] if cfg.layout is Layout.LOOP else [PLANT, CONTROLLER]
+    others = [key for key in (RECORDER, SETPOINTS) if key in cfg.node_parameters()]
+    return cpu_plan(critical, others, cpus)
+
+
 @dataclass(frozen=True)
 class RunResult:
     """What one run did: wall time, simulated steps, real-time factor, the bag."""
@@ -107,12 +126,16 @@ class RunResult:
     real_time_factor: float
     us_per_step: dict[str, float]
     cpu_us_per_step: dict[str, float]   # CPU time per step of each process [us]
+    wakeup_latency: str                 # what the plant's PM QoS request got
+    cpus: dict[str, int]                # CPU of each pinned process (empty: none pinned)
     bag: Path | None
 
 
-def start_processes(cfg: GraphConfig) -> dict[tuple[str, str], subprocess.Popen]:
+def start_processes(cfg: GraphConfig, cpus: dict[tuple[str, str], int] | None = None
+                    ) -> dict[tuple[str, str], subprocess.Popen]:
     """Start every node the layout does not host in-process as its own process (recorder
-    first, plant last)."""
+    first, plant last), each pinned to its CPU in `cpus` at once (before the process has
+    started its DDS threads, which inherit the pinning)."""
     procs = {}
     for key, params in sorted(cfg.node_parameters().items(), key=lambda kv: kv[0] == PLANT):
         if key in cfg.layout.in_process():
@@ -120,6 +143,8 @@ def start_processes(cfg: GraphConfig) -> dict[tuple[str, str], subprocess.Popen]
         exe = find_executable(*key)
         procs[key] = subprocess.Popen([str(exe), *ros_arguments(params, None, cfg.params_file)],
                                       stdin=subprocess.DEVNULL)
+        if cpus and key in cpus:
+            pin_process(procs[key].pid, cpus[key])
     return procs
 
 
@@ -145,13 +170,16 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
 
     if cfg.bag is not None and cfg.bag.exists() and not cfg.overwrite:
         raise GraphError(f'bag {cfg.bag} exists (use --overwrite)')
+    cpus = graph_cpu_plan(cfg, available_cpus())
+    if THIS_PROCESS in cpus:
+        pin_process(0, cpus[THIS_PROCESS])
     rclpy.init(args=_composed_arguments(cfg))
     procs: dict = {}
     nodes: list = []
     try:
         monitor = GraphMonitor(expect_recorder=cfg.bag is not None)
         nodes.append(monitor)
-        procs = start_processes(cfg)
+        procs = start_processes(cfg, cpus)
         nodes += _composed_nodes(cfg)
         result = monitor.wait(nodes, procs, cfg.timeout_s, progress=progress)
     finally:
@@ -160,7 +188,8 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
             node.destroy_node()
         rclpy.try_shutdown()
     return RunResult(result.wall_s, result.steps, result.real_time_factor, result.us_per_step,
-                     result.cpu_us_per_step, cfg.bag)
+                     result.cpu_us_per_step, result.wakeup_latency,
+                     {key[1]: cpu for key, cpu in cpus.items()}, cfg.bag)
 
 
 def _composed_arguments(cfg: GraphConfig) -> list[str]:
