@@ -1,7 +1,9 @@
 """The recorder node writes what it received, raw, to a bag that rosbags decodes (issue 5)."""
 from __future__ import annotations
 
+import signal
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -41,3 +43,19 @@ def test_recorder_drains_and_finalizes_a_lossless_bag(processes, tmp_path):
         assert timestamp == want.stamp_ns  # logged by the message's own stamp
         for field in ('position', 'velocity', 'acceleration', 'pressure', 'spool'):
             np.testing.assert_array_equal(getattr(m, field), getattr(want, field))
+
+
+def test_recorder_that_misses_states_of_the_run_says_so(processes, tmp_path):
+    """The completion announces 400 states, 200 arrive: the recorder waits drain_timeout_s,
+    finalizes what it has and reports the bag incomplete (ERROR, never silently short)."""
+    bag = tmp_path / 'bag'
+    recorder = processes.start('hydrotest', 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
+                               '-p', f'bag_path:={bag}', '-p', 'drain_timeout_s:=0.5',
+                               '-p', 'topics:=[/hydrotest/table_state]')
+    processes.start_node_script('state_publisher', '200', '8', 'table_state', '400')
+    assert wait_for_recorded(bag, '/hydrotest/table_state', 200)
+    time.sleep(4.0)  # drain_timeout_s and the recorder's 50 ms tick, on a busy machine
+    recorder.send_signal(signal.SIGINT)
+    _, err = recorder.communicate(timeout=30)
+    assert recorder.returncode == 0, err
+    assert "bag incomplete: 200 of the run's 400 TableStates" in err, err

@@ -86,6 +86,8 @@ class GraphConfig:
         }
         if recording:
             params[RECORDER] = {'bag_path': str(self.bag), 'overwrite': str(self.overwrite).lower()}
+            if self.layout is Layout.COMPOSED:  # one executor with the publishers: take each
+                params[RECORDER]['drain_period_s'] = '0.0'  # message, never leave one waiting
         return params
 
 

@@ -3,15 +3,20 @@
 Subscriptions take the serialized CDR bytes (raw=True) and the writer stores them
 unchanged, except that a message from a publisher in this process (Fast DDS hands it over
 unpadded) gets the zero padding to a multiple of 4 bytes that it carries between processes,
-so that a composed graph records the same bytes as separate processes. The data
-subscriptions belong to a second node, `<name>_streams`, that no executor spins: a timer
-drains them every `drain_period_s` (many messages per wake-up instead of an executor
-dispatch per message, the recorder's main cost at 40 k messages/s; DDS keeps what arrives
-in between, reliable KEEP_ALL, so nothing is lost). Log time is the
+so that a composed graph records the same bytes as separate processes. With
+`drain_period_s` > 0 (default) the data subscriptions belong to a second node,
+`<name>_streams`, that no executor spins: a timer drains them every `drain_period_s` (many
+messages per wake-up instead of an executor dispatch per message, the recorder's main cost
+at 40 k messages/s; DDS keeps what arrives in between, reliable KEEP_ALL, so nothing is
+lost). 0 takes each message as the executor dispatches it: for a recorder that shares its
+executor with the publishers (the composed layout), where a publisher must never wait for
+a reader only the same thread empties. Log time is the
 message's own stamp (every hydrotest topic starts with one), i.e. simulated time in
 lockstep, so that two identical runs log identically.
 When the plant announces RunState.COMPLETE the recorder drains (finalizes once no
-message has arrived for `drain_quiet_s`) and reports 'finalized' on /diagnostics.
+control message has arrived for `drain_quiet_s` and every TableState of the run is in the
+bag, or after `drain_timeout_s` of quiet whatever is missing) and reports 'finalized' on
+/diagnostics.
 A write error at runtime (disk full, directory gone) stops the recording, not the node:
 it reports state 'error' with the OSError text on /diagnostics (ERROR, repeated each
 second) and keeps running; an unusable bag_path at start ends it with exit code 2.
@@ -35,7 +40,7 @@ from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.publishing import GuardedPublisher
 from hydrotest_ros.run_status import RunState, find_run_state
-from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TOPIC_TYPES
+from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TABLE_STATE, TOPIC_TYPES
 
 RECORDER_STATUS = 'hydrotest: recorder'
 PARAMS = (
@@ -46,8 +51,10 @@ PARAMS = (
     Param('topics', list(TOPIC_TYPES), 'topics to record (types from the hydrotest graph)'),
     Param('drain_quiet_s', 0.5, 'after run completion, finalize once no message arrived for '
           'this long [s]', 0.05, 60.0),
-    Param('drain_period_s', 0.002, 'wall time between drains of the subscriptions [s]',
-          1e-4, 1.0),
+    Param('drain_timeout_s', 10.0, 'after run completion, finalize once no message arrived '
+          'for this long even if states are missing [s]', 0.1, 3600.0),
+    Param('drain_period_s', 0.002, 'wall time between drains of the subscriptions [s]; 0: '
+          'take each message when it arrives (recorder in the publishers\' process)', 0.0, 1.0),
     Param('provenance_roles', [''], 'roles of the provenance files (rig, controller, signal)'),
     Param('provenance_files', [''], 'configuration files stored in the bag, one per role'),
 )
@@ -91,27 +98,35 @@ class RecorderNode(Node):
             cfg['bag_path'], overwrite=cfg['overwrite'], split_interval_s=cfg['split_interval_s'],
             provenance=provenance_records(dict(zip(roles, files, strict=True)), {}))
         self._drain_quiet_ns = int(cfg['drain_quiet_s'] * 1e9)
-        self._complete = False
+        self._drain_timeout_ns = int(cfg['drain_timeout_s'] * 1e9)
+        self._states_due: int | None = None  # TableStates of the run, once complete
         self._finalized = False
         self._last_arrival_ns = 0
         self._error = ''
+        drained = cfg['drain_period_s'] > 0
         # not spun by any executor: drained by the timer below (no per-message dispatch)
         self._streams = Node(f'{self.get_name()}_streams', namespace=self.get_namespace(),
                              context=self.context, use_global_arguments=False,
-                             start_parameter_services=False)
+                             start_parameter_services=False) if drained else None
         self._subscriptions_to_drain = []
         for topic in cfg['topics']:
             self._writer.add_topic(topic, TOPIC_TYPES[topic])
-            self._subscriptions_to_drain.append((topic, self._streams.create_subscription(
-                message_class(TOPIC_TYPES[topic]), topic, _never_called, CONTROL_QOS,
-                raw=True)))
+            msg_type = message_class(TOPIC_TYPES[topic])
+            if drained:
+                self._subscriptions_to_drain.append((topic, self._streams.create_subscription(
+                    msg_type, topic, _never_called, CONTROL_QOS, raw=True)))
+            else:
+                self.create_subscription(msg_type, topic,
+                                         lambda data, topic=topic: self._record(topic, data),
+                                         CONTROL_QOS, raw=True)
         self._diagnostics_in = self.create_subscription(
             DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, CONTROL_QOS)
         self._status_pub = GuardedPublisher(
             self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS),
             FaultLog(self.get_logger().error))
         steady = Clock(clock_type=ClockType.STEADY_TIME)  # runs on when simulated time stops
-        self._drain_timer = self.create_timer(cfg['drain_period_s'], self._drain, clock=steady)
+        self._drain_timer = (self.create_timer(cfg['drain_period_s'], self._drain, clock=steady)
+                             if drained else None)
         self.create_timer(0.05, self._tick, clock=steady)
         self.create_timer(1.0, self._publish_status, clock=steady)
         self.get_logger().info(f'recording {len(cfg["topics"])} topics to {cfg["bag_path"]}')
@@ -141,18 +156,29 @@ class RecorderNode(Node):
 
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
         found = find_run_state(array)
-        if found is not None and found[0] is RunState.COMPLETE and not self._complete:
-            self._complete = True
+        if found is not None and found[0] is RunState.COMPLETE and self._states_due is None:
+            self._states_due = found[1] + 1
             self._last_arrival_ns = time.monotonic_ns()
             self.get_logger().info(f'run complete at step {found[1]}: draining')
+
+    def _drained(self, quiet_ns: int) -> bool:
+        """The run is complete and recorded: quiet for drain_quiet_s and, when table_state
+        is recorded, every state of the run in the bag (the status can overtake states
+        still queued for this recorder); or quiet for drain_timeout_s whatever is missing
+        (a state lost upstream must not hold the bag open)."""
+        if self._states_due is None:
+            return False
+        if quiet_ns >= self._drain_timeout_ns:
+            return True
+        recorded = self._writer.message_counts.get(TABLE_STATE, self._states_due)
+        return quiet_ns >= self._drain_quiet_ns and recorded >= self._states_due
 
     def _tick(self) -> None:
         if self._error or self._finalized:
             return
         try:
             self._writer.split_if_due()
-            quiet = time.monotonic_ns() - self._last_arrival_ns
-            if self._complete and quiet >= self._drain_quiet_ns:
+            if self._drained(time.monotonic_ns() - self._last_arrival_ns):
                 self._finalize()
         except (OSError, BagError) as exc:
             self._fail(exc)
@@ -174,6 +200,11 @@ class RecorderNode(Node):
         self._finalized = True
         counts = self._writer.message_counts
         self.get_logger().info(f'bag finalized: {sum(counts.values())} messages {counts}')
+        recorded = counts.get(TABLE_STATE, self._states_due or 0)
+        if self._states_due is not None and recorded < self._states_due:
+            self._error = (f'incomplete: {recorded} of the run\'s {self._states_due} '
+                           f'TableStates arrived within drain_timeout_s')
+            self.get_logger().error(f'bag {self._error}')
         self._publish_status()
 
     def _publish_status(self) -> None:
@@ -192,13 +223,15 @@ class RecorderNode(Node):
     def destroy_node(self) -> None:
         """SIGINT or shutdown: record what DDS still holds, finalize (a no-op after an
         error)."""
-        self.destroy_timer(self._drain_timer)
+        if self._drain_timer is not None:
+            self.destroy_timer(self._drain_timer)
         try:
             self._drain()
             self._writer.close()
         except (OSError, BagError) as exc:
             self.get_logger().error(f'finalizing the bag failed: {type(exc).__name__}: {exc}')
-        self._streams.destroy_node()
+        if self._streams is not None:
+            self._streams.destroy_node()
         super().destroy_node()
 
 

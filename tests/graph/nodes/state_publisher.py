@@ -3,8 +3,9 @@
 Waits until the subscriber has matched both topics (nothing is published
 before discovery completes), publishes, announces RunState.COMPLETE on
 /diagnostics like the plant does, then waits for SIGINT.
-Usage: state_publisher.py COUNT N_ACTUATORS [MATCH], MATCH the comma-separated topics
-that must have a subscriber first (default: table_state,valve_command).
+Usage: state_publisher.py COUNT N_ACTUATORS [MATCH [ANNOUNCED]], MATCH the comma-separated
+topics that must have a subscriber first (default: table_state,valve_command), ANNOUNCED the
+number of states the completion claims (default COUNT; more: states lost on the way).
 """
 import sys
 
@@ -32,6 +33,7 @@ def expected_state(k: int, n_act: int) -> TableStateArrays:
 def main() -> None:
     count, n_act = int(sys.argv[1]), int(sys.argv[2])
     match = (sys.argv[3] if len(sys.argv) > 3 else 'table_state,valve_command').split(',')
+    announced = int(sys.argv[4]) if len(sys.argv) > 4 else count
     rclpy.init()
     node = rclpy.create_node('test_state_publisher')
     state_pub = node.create_publisher(TableState, TABLE_STATE, CONTROL_QOS)
@@ -47,7 +49,7 @@ def main() -> None:
             command = np.linspace(-10, 10, n_act) * (-1) ** k
             command_pub.publish(valve_command_msg(k, state.header.stamp, command, k % 2 == 1))
         diagnostics_pub.publish(DiagnosticArray(
-            status=[run_status(RunState.COMPLETE, count - 1, 'test_state_publisher')]))
+            status=[run_status(RunState.COMPLETE, announced - 1, 'test_state_publisher')]))
         print('published', count, flush=True)
         while rclpy.ok():
             rclpy.spin_once(node, timeout_sec=0.1)
