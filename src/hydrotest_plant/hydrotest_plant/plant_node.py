@@ -42,7 +42,7 @@ from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.profiling import PhaseTimer
-from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher
+from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher, ReaderCount
 from hydrotest_ros.run_status import RunState, run_status
 from hydrotest_ros.topics import (
     ACTUATOR_STATE,
@@ -144,6 +144,7 @@ class PlantNode(Node):
         self._actuator_pub = GuardedPublisher(
             self.create_publisher(ActuatorState, ACTUATOR_STATE, CONTROL_QOS), self._faults,
             retry_s=retry_s)
+        self._actuator_readers = ReaderCount(self._actuator_pub)
         self._clock_pub = GuardedPublisher(self.create_publisher(ClockMsg, CLOCK, 10),
                                            self._faults)
         self._diag_pub = GuardedPublisher(
@@ -203,6 +204,7 @@ class PlantNode(Node):
                 and subscribers >= self.cfg.expected_subscribers):
             return
         self._barrier.cancel()
+        self._actuator_readers.refresh()
         self._state = RunState.RUNNING
         self._wakeup_latency = WakeupLatencyRequest(self.cfg.wakeup_latency_us)
         self._run_started = self._stats_wall = self._last_command_wall = time.monotonic()
@@ -243,7 +245,7 @@ class PlantNode(Node):
         try:
             msg = self._command_in.decode(data)
             u = msg['command']
-            if not np.all(np.isfinite(u)):
+            if not np.isfinite(u).all():
                 raise cdr.MessageError(f'non-finite values {u.tolist()}', msg['step'])
             if lockstep and msg['step'] < step:  # a late or duplicated answer: not this one
                 self._rejected += 1
@@ -313,7 +315,7 @@ class PlantNode(Node):
             pressure=out.p, spool=out.x_v, supervisor=int(self.supervisor.state))
         self._state_pub.publish(self._state_data)
         t = self._timer.lap('publish_table_state', t)
-        if self._actuator_pub.get_subscription_count():  # sensor level, often unread
+        if self._actuator_readers():  # sensor level, often unread
             self._actuator_pub.publish(self._sensors_out.encode(
                 stamp_ns, step=step, length=out.actuator_length,
                 velocity=out.actuator_velocity, pressure_a=out.p_A, pressure_b=out.p_B,

@@ -17,6 +17,8 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
 
+from hydrotest_ros.publishing import ReaderCount
+
 DEFAULT_SLICE_S = 0.002
 """Longest uninterrupted drain before the link hands control back to the executor [s]."""
 
@@ -120,14 +122,15 @@ class LinkedPublisher:
     def __init__(self, link: LocalLink, publisher: Publisher, topic: str) -> None:
         self._link = link
         self._dds = publisher
+        self._dds_readers = ReaderCount(publisher)
         self.topic_name = topic
 
     def publish(self, msg: Any) -> None:
         """Publish to DDS if anyone there subscribes; deliver to the linked subscriptions."""
-        if self._dds.get_subscription_count():
+        if self._dds_readers():
             self._dds.publish(msg)
         self._link.deliver(self.topic_name, msg)
 
     def get_subscription_count(self) -> int:
-        """Matched DDS subscriptions plus linked subscriptions."""
-        return self._dds.get_subscription_count() + self._link.subscriber_count(self.topic_name)
+        """Matched DDS subscriptions (read now) plus linked subscriptions."""
+        return self._dds_readers.refresh() + self._link.subscriber_count(self.topic_name)

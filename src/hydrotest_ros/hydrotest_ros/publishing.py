@@ -20,6 +20,8 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
 from hydrotest_ros.fault_log import FaultLog
 
+READER_COUNT_REFRESH_S = 0.01
+"""How old a cached reader count may be [s] (ReaderCount)."""
 RETRY_PAUSE_S = 0.01
 LOCKSTEP_RETRY_S = 5.0
 """How long a lockstep sample is retried [s]: longer than the 2 s lease of a dead reader."""
@@ -57,3 +59,31 @@ class GuardedPublisher:
     def get_subscription_count(self) -> int:
         """Matched readers of the wrapped publisher."""
         return self._publisher.get_subscription_count()
+
+
+class ReaderCount:
+    """`publisher.get_subscription_count()`, re-read at most every `refresh_s`.
+
+    For the per-step question "does anyone read this at all?" (skip encoding and
+    publishing a message nobody takes): the count is a DDS call of 1-2 us, and matching is
+    asynchronous anyway, so a reader matched a few milliseconds earlier is no different
+    from one matched a little later. `refresh()` re-reads it now (a start-up barrier does,
+    right before the first sample)."""
+
+    def __init__(self, publisher: Any, refresh_s: float = READER_COUNT_REFRESH_S) -> None:
+        self._publisher = publisher
+        self._refresh_ns = round(refresh_s * 1e9)
+        self._count = 0
+        self._next_ns = 0
+
+    def __call__(self) -> int:
+        """The reader count, at most `refresh_s` old."""
+        if time.monotonic_ns() >= self._next_ns:
+            self.refresh()
+        return self._count
+
+    def refresh(self) -> int:
+        """Re-read the count now."""
+        self._count = self._publisher.get_subscription_count()
+        self._next_ns = time.monotonic_ns() + self._refresh_ns
+        return self._count

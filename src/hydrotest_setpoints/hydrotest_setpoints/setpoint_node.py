@@ -32,7 +32,7 @@ from hydrotest_ros.conversions import ns_from_time, time_from_ns
 from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
-from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher
+from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher, ReaderCount
 from hydrotest_ros.topics import CHUNK_QOS, CLOCK, CONTROL_QOS, SETPOINT, SETPOINT_CHUNK
 from hydrotest_setpoints.signal_set import SHIPPED_SETS, load_signal_set, signal_set_path
 from hydrotest_setpoints.signals import sample
@@ -97,6 +97,7 @@ class SetpointNode(Node):
             self.create_publisher(Setpoint, SETPOINT, CONTROL_QOS), faults,
             retry_s=LOCKSTEP_RETRY_S)
         self._setpoint_out = cdr.Encoder(cdr.SETPOINT, {})
+        self._setpoint_readers = ReaderCount(self._setpoint_pub)
         self._next_setpoint = 0
         if self.cfg['publish_setpoint']:
             self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
@@ -124,7 +125,8 @@ class SetpointNode(Node):
         now_step = ns_from_time(clock.clock) // self._dt_ns
         last = min(now_step + self.cfg['lookahead_steps'], self.samples.shape[0] - 1)
         encode = self._setpoint_out.encode
-        for k in range(self._next_setpoint, last + 1):
+        first = self._next_setpoint if self._setpoint_readers() else last + 1  # none: skip
+        for k in range(first, last + 1):
             position, velocity, acceleration, jerk = self.samples[k]
             self._setpoint_pub.publish(encode(k * self._dt_ns, step=k, position=position,
                                               velocity=velocity, acceleration=acceleration,
