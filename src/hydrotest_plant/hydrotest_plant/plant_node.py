@@ -182,14 +182,17 @@ class PlantNode(Node):
     def _on_chunk(self, chunk: SetpointChunk) -> None:
         start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
         try:
+            kind = 'chunk layout'  # one log line per kind and second: a kind per check
             position = setpoint_block(chunk)[:, 0]
+            kind = 'chunk values'
             if not np.all(np.isfinite(position)):
                 raise ValueError('non-finite positions')
+            kind = 'chunk length'
             if self._total_steps not in (None, total):
                 raise ValueError(f'total_steps {total} differs from the first chunk\'s '
                                  f'{self._total_steps}')
         except ValueError as exc:
-            self._fault('chunk', f'rejected setpoint chunk at step {start}: {exc}')
+            self._fault(kind, f'rejected setpoint chunk at step {start}: {exc}')
             return
         if self._total_steps is None:
             self._total_steps = total
