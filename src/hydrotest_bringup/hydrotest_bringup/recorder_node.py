@@ -170,8 +170,15 @@ class RecorderNode(Node):
             return False
         if quiet_ns >= self._drain_timeout_ns:
             return True
-        recorded = self._writer.message_counts.get(TABLE_STATE, self._states_due)
-        return quiet_ns >= self._drain_quiet_ns and recorded >= self._states_due
+        return quiet_ns >= self._drain_quiet_ns and not self._missing_states()
+
+    def _missing_states(self) -> int:
+        """TableStates of the completed run not in the bag (0 if table_state is not
+        recorded or the run is not complete)."""
+        if self._states_due is None:
+            return 0
+        return max(0, self._states_due - self._writer.message_counts.get(TABLE_STATE,
+                                                                          self._states_due))
 
     def _tick(self) -> None:
         if self._error or self._finalized:
@@ -200,10 +207,10 @@ class RecorderNode(Node):
         self._finalized = True
         counts = self._writer.message_counts
         self.get_logger().info(f'bag finalized: {sum(counts.values())} messages {counts}')
-        recorded = counts.get(TABLE_STATE, self._states_due or 0)
-        if self._states_due is not None and recorded < self._states_due:
-            self._error = (f'incomplete: {recorded} of the run\'s {self._states_due} '
-                           f'TableStates arrived within drain_timeout_s')
+        missing = self._missing_states()
+        if missing:
+            self._error = (f'incomplete: {self._states_due - missing} of the run\'s '
+                           f'{self._states_due} TableStates arrived within drain_timeout_s')
             self.get_logger().error(f'bag {self._error}')
         self._publish_status()
 
