@@ -5,7 +5,9 @@ publish, and builds a new Python object on every take: at 10 kHz that is most of
 lockstep period. The per-step messages (TableState, ValveCommand, ActuatorState,
 Setpoint) have a flat layout, so the nodes publish and subscribe the serialized bytes
 (`publish(bytes)`, `create_subscription(..., raw=True)`) and this module writes and reads
-them with numpy at precomputed offsets.
+them with numpy at precomputed offsets. SetpointChunk is encoded here too, not for speed:
+Fast CDR (rclpy's serialize_message) leaves alignment padding uninitialized, and a chunk
+has padding after its header, so only our zeroed buffer gives the same bytes every run.
 
 Wire format (XCDR1 as rmw_fastrtps sends it, the OMG CDR "PLAIN_CDR" little-endian
 encapsulation): 4-byte encapsulation header 00 01 00 00, then the fields in declaration
@@ -33,7 +35,9 @@ _HEADER = 4
 SEQUENCE = -1
 """Field count of an unbounded sequence (float64[])."""
 
-_ITEM = {'f8': 8, 'u8': 8, 'u1': 1, 'bool': 1}
+_ITEM = {'f8': 8, 'u8': 8, 'u4': 4, 'u1': 1, 'bool': 1}
+_FORMAT = {'f8': '<d', 'u8': '<Q', 'u4': '<I', 'u1': 'B', 'bool': '?'}
+"""struct format of a scalar of each kind."""
 
 
 class MessageError(ValueError):
@@ -47,7 +51,7 @@ class MessageError(ValueError):
 
 @dataclass(frozen=True)
 class Field:
-    """One field after the header: name, item kind (f8, u8, u1, bool), count.
+    """One field after the header: name, item kind (f8, u8, u4, u1, bool), count.
 
     count 0: a scalar; > 0: a fixed array (float64[6]); SEQUENCE: float64[].
     """
@@ -88,6 +92,10 @@ ACTUATOR_STATE = Layout('hydrotest_msgs/msg/ActuatorState', (
 SETPOINT = Layout('hydrotest_msgs/msg/Setpoint', (
     Field('step', 'u8'), _six('position'), _six('velocity'), _six('acceleration'),
     _six('jerk')))
+SETPOINT_CHUNK = Layout('hydrotest_msgs/msg/SetpointChunk', (
+    Field('start_step', 'u8'), Field('dt', 'f8'), Field('count', 'u4'),
+    Field('total_steps', 'u8'), Field('last', 'bool'), _vector('position'),
+    _vector('velocity'), _vector('acceleration'), _vector('jerk')))
 
 
 def _align(offset: int, size: int) -> int:
@@ -134,7 +142,7 @@ def _plan(layout: Layout, lengths: dict[str, int],
     return buffer, placed
 
 
-_DTYPE = {'f8': '<f8', 'u8': '<u8', 'u1': 'u1', 'bool': 'u1'}
+_DTYPE = {'f8': '<f8', 'u8': '<u8', 'u4': '<u4', 'u1': 'u1', 'bool': 'u1'}
 
 
 class Encoder:
@@ -221,11 +229,11 @@ def decode(layout: Layout, data: bytes, lengths: dict[str, int] | None = None) -
         if _HEADER + offset + item * n > size:
             raise MessageError(f'{layout.type_name}: truncated in {field.name} '
                                f'({size} bytes)', step, stamp_ns)
-        if field.kind == 'f8':
+        if field.count:  # float64[6], float64[]
             values[field.name] = np.frombuffer(data, '<f8', count, _HEADER + offset)
         else:
-            fmt = {'u8': '<Q', 'u1': 'B', 'bool': '?'}[field.kind]
-            (values[field.name],) = struct.unpack_from(fmt, data, _HEADER + offset)
+            (values[field.name],) = struct.unpack_from(_FORMAT[field.kind], data,
+                                                       _HEADER + offset)
             if field.name == 'step':
                 step = values['step']
         offset += item * n
@@ -253,7 +261,8 @@ class Decoder:
             (count_at, count_at + 4) for _, _, count_at, _ in placed if count_at >= 0]
         self._structure = [(a, b, bytes(template[a:b])) for a, b in structure]
         self._frame_id = frame_id
-        self._fields = [(field.name, field.kind, at, count) for field, at, _, count in placed]
+        self._fields = [(field.name, field.kind, at, count, field.count != 0)
+                        for field, at, _, count in placed]
 
     def decode(self, data: bytes) -> Decoded:
         """The message; MessageError if it is not a well-formed one of the layout."""
@@ -261,11 +270,9 @@ class Decoder:
             return decode(self.layout, data, self.required)
         sec, nanosec = struct.unpack_from('<iI', data, _HEADER)
         values: dict[str, object] = {}
-        for name, kind, at, count in self._fields:
-            if kind == 'f8':
+        for name, kind, at, count, array in self._fields:
+            if array:
                 values[name] = np.frombuffer(data, '<f8', count, at)
-            elif kind == 'u8':
-                (values[name],) = struct.unpack_from('<Q', data, at)
             else:
-                values[name] = bool(data[at]) if kind == 'bool' else data[at]
+                (values[name],) = struct.unpack_from(_FORMAT[kind], data, at)
         return Decoded(sec * 1_000_000_000 + nanosec, self._frame_id, values)

@@ -28,8 +28,9 @@ from hydrotest_model.envelope import require_within_envelope
 from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import Setpoint, SetpointChunk
 from hydrotest_ros import cdr
-from hydrotest_ros.conversions import ns_from_time, time_from_ns
+from hydrotest_ros.conversions import ns_from_time
 from hydrotest_ros.fault_log import FaultLog
+from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher, ReaderCount
@@ -80,27 +81,30 @@ class SetpointNode(Node):
 
     `samples` (n, 4, 6) replaces the signal set as the source (the player replays a
     recorded reference this way); otherwise the signal set of the parameters is sampled.
+    `link` (composed mode) carries the topics it links in-process (LocalLink).
     """
 
     def __init__(self, node_name: str = 'hydrotest_setpoints',
-                 samples: np.ndarray | None = None, **kwargs) -> None:
+                 samples: np.ndarray | None = None, link: LocalLink | None = None,
+                 **kwargs) -> None:
         super().__init__(node_name, **kwargs)
+        link = link or LocalLink()
         self.cfg = declare(self, PARAMS)
         self.samples = checked_reference(
             self.cfg, reference_samples(self.cfg) if samples is None else samples)
         self._dt_ns = round(self.cfg['dt'] * 1e9)
         faults = FaultLog(self.get_logger().error)
         self._chunk_pub = GuardedPublisher(
-            self.create_publisher(SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS), faults,
+            link.create_publisher(self, SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS), faults,
             retry_s=LOCKSTEP_RETRY_S)
         self._setpoint_pub = GuardedPublisher(
-            self.create_publisher(Setpoint, SETPOINT, CONTROL_QOS), faults,
+            link.create_publisher(self, Setpoint, SETPOINT, CONTROL_QOS), faults,
             retry_s=LOCKSTEP_RETRY_S)
         self._setpoint_out = cdr.Encoder(cdr.SETPOINT, {})
         self._setpoint_readers = ReaderCount(self._setpoint_pub)
         self._next_setpoint = 0
         if self.cfg['publish_setpoint']:
-            self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
+            link.create_subscription(self, ClockMsg, CLOCK, self._on_clock, 10)
         self._wait = self.create_timer(0.01, self._publish_chunks,
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'{self.samples.shape[0]} steps of {self.cfg["signal_set"]}/'
@@ -112,14 +116,19 @@ class SetpointNode(Node):
         self._wait.cancel()
         total, size = self.samples.shape[0], self.cfg['chunk_steps']
         for start in range(0, total, size):
-            block = self.samples[start:start + size]
-            chunk = SetpointChunk(start_step=start, dt=self.cfg['dt'], count=block.shape[0],
-                                  total_steps=total, last=start + size >= total)
-            chunk.header.stamp = time_from_ns(start * self._dt_ns)
-            chunk.position, chunk.velocity, chunk.acceleration, chunk.jerk = (
-                block[:, q, :].ravel() for q in range(4))
-            self._chunk_pub.publish(chunk)
+            self._chunk_pub.publish(self._encode_chunk(start, self.samples[start:start + size]))
         self.get_logger().info(f'published {total} steps in {math.ceil(total / size)} chunks')
+
+    def _encode_chunk(self, start: int, block: np.ndarray) -> bytes:
+        """SetpointChunk of the samples `block` (count, 4, 6) from step `start`, serialized
+        (cdr: zero padding, the same bytes every run), stamped with its first step's time."""
+        count, total = block.shape[0], self.samples.shape[0]
+        quantities = dict(zip(('position', 'velocity', 'acceleration', 'jerk'),
+                              (block[:, q, :].ravel() for q in range(4)), strict=True))
+        encoder = cdr.Encoder(cdr.SETPOINT_CHUNK, {name: 6 * count for name in quantities})
+        return encoder.encode(start * self._dt_ns, start_step=start, dt=self.cfg['dt'],
+                              count=count, total_steps=total, last=start + count >= total,
+                              **quantities)
 
     def _on_clock(self, clock: ClockMsg) -> None:
         now_step = ns_from_time(clock.clock) // self._dt_ns

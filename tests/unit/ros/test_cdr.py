@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
-from hydrotest_msgs.msg import ActuatorState, Setpoint, TableState, ValveCommand
+from hydrotest_msgs.msg import ActuatorState, Setpoint, SetpointChunk, TableState, ValveCommand
 from hydrotest_ros import cdr
 from hydrotest_ros.conversions import time_from_ns
 
@@ -87,6 +87,26 @@ def test_valve_command_and_actuator_state_and_setpoint_round_trip():
                                                 velocity=ref[1], acceleration=ref[2],
                                                 jerk=ref[3])
     _same_wire_message(ours, serialize_message(setpoint), Setpoint)
+
+
+@pytest.mark.parametrize('count', [1000, 7])
+def test_setpoint_chunk_bytes_carry_rclpys_message_with_zero_padding(count):
+    block = {q: RNG.normal(size=6 * count) for q in ('position', 'velocity', 'acceleration',
+                                                     'jerk')}
+    scalars = dict(start_step=2000, dt=1e-4, count=count, total_steps=2000 + count, last=True)
+    chunk = SetpointChunk(**scalars, **{q: v.tolist() for q, v in block.items()})
+    chunk.header.stamp = time_from_ns(STAMP_NS)
+    ours = cdr.Encoder(cdr.SETPOINT_CHUNK, {q: 6 * count for q in block}).encode(
+        STAMP_NS, **scalars, **block)
+    _same_wire_message(ours, serialize_message(chunk), SetpointChunk)
+    # header (12 bytes + frame_id '' = 13) ends at 17: padding up to start_step at 4 + 16
+    assert ours[4 + 13:4 + 16] == bytes(3)
+    lengths = {q: 6 * count for q in block}
+    decoded = cdr.decode(cdr.SETPOINT_CHUNK, ours, lengths)
+    assert {k: decoded[k] for k in scalars} == scalars
+    for q, values in block.items():
+        np.testing.assert_array_equal(decoded[q], values)
+    _same_decoded(cdr.Decoder(cdr.SETPOINT_CHUNK, lengths).decode(ours), decoded)
 
 
 def test_encoder_reuses_its_buffer_but_returns_independent_bytes():
