@@ -8,6 +8,9 @@ from __future__ import annotations
 import pytest
 from test_graph_run import CONTROL_TOPICS, control_payloads, hydrotest_up
 
+from hydrotest_ros import cdr
+from hydrotest_ros.topics import ACTUATOR_STATE, SETPOINT, TABLE_STATE, VALVE_COMMAND
+
 pytestmark = pytest.mark.graph
 
 
@@ -29,3 +32,17 @@ def test_layout_records_the_same_control_topics_as_processes(processes_run, ros_
     for topic in CONTROL_TOPICS:
         assert len(got[topic]) == len(processes_run[topic]), topic
         assert got[topic] == processes_run[topic], f'{topic}: payloads or log times differ'
+
+
+def test_composed_records_every_message_of_a_long_run(ros_env, tmp_path):
+    """2 s at 10 kHz in one process: the in-process recorder (taps of the LocalLink) keeps
+    up with the loop to the last step. (Through Fast DDS's intra-process path it used to
+    lose the last thousands of samples of such a run; the 0.2 s runs above are too short
+    to show it.)"""
+    bag = tmp_path / 'long'
+    hydrotest_up(ros_env, bag, '--layout', 'composed', '--duration-s', '2.0')
+    got = control_payloads(bag)
+    for topic in (TABLE_STATE, ACTUATOR_STATE, VALVE_COMMAND, SETPOINT):
+        assert len(got[topic]) == 20000, topic
+    steps = [cdr.decode(cdr.TABLE_STATE, data)['step'] for _, data in got[TABLE_STATE]]
+    assert steps == list(range(20000))

@@ -215,11 +215,14 @@ def _composed_nodes(cfg: GraphConfig) -> list:
     from hydrotest_controller.controller_node import ControllerNode
     from hydrotest_plant.plant_node import PlantNode
     from hydrotest_ros.local_link import LocalLink
-    from hydrotest_ros.topics import TABLE_STATE, VALVE_COMMAND
+    from hydrotest_ros.topics import CLOCK, CONTROL_TOPICS
     from hydrotest_setpoints.setpoint_node import SetpointNode
 
     hosted = cfg.layout.in_process()
-    link = LocalLink((TABLE_STATE, VALVE_COMMAND))  # the lockstep hop, without DDS
-    make = {RECORDER: RecorderNode, SETPOINTS: SetpointNode,
+    # the lockstep hop and the recorder's streams without DDS; a topic published in another
+    # process (setpoints in the loop layout) still reaches its DDS subscribers here
+    link = LocalLink((*CONTROL_TOPICS, CLOCK))
+    make = {RECORDER: lambda: RecorderNode(link=link),
+            SETPOINTS: lambda: SetpointNode(link=link),
             CONTROLLER: lambda: ControllerNode(link=link), PLANT: lambda: PlantNode(link=link)}
     return [make[key]() for key in hosted if key != RECORDER or cfg.bag is not None]

@@ -13,6 +13,11 @@ executor with the publishers (the composed layout), where a publisher must never
 a reader only the same thread empties. Log time is the
 message's own stamp (every hydrotest topic starts with one), i.e. simulated time in
 lockstep, so that two identical runs log identically.
+In a process that hosts the publishers (the composed layout) the recorder takes the
+topics of the process's LocalLink from it (taps, `hydrotest_ros.local_link`): each
+message's bytes during its publish, no DDS. Through Fast DDS's intra-process path a reader
+on the publishers' executor fell behind the loop and lost the last thousands of samples of
+a 2 s run.
 When the plant announces RunState.COMPLETE the recorder drains (finalizes once no
 control message has arrived for `drain_quiet_s` and every TableState of the run is in the
 bag, or after `drain_timeout_s` of quiet whatever is missing) and reports 'finalized' on
@@ -23,6 +28,7 @@ second) and keeps running; an unusable bag_path at start ends it with exit code 
 """
 from __future__ import annotations
 
+import functools
 import struct
 import sys
 import time
@@ -36,6 +42,7 @@ from hydrotest_bringup.echo_node import message_class
 from hydrotest_bringup.errors import BagError
 from hydrotest_bringup.provenance import provenance_records
 from hydrotest_ros.fault_log import FaultLog
+from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.publishing import GuardedPublisher
@@ -79,9 +86,12 @@ def stamp_ns(data: bytes) -> int:
 
 
 class RecorderNode(Node):
-    """Raw subscriptions to every configured topic, written to a BagWriter."""
+    """Raw subscriptions to every configured topic, written to a BagWriter.
 
-    def __init__(self) -> None:
+    `link` (composed mode): its linked topics are recorded through taps, not DDS.
+    """
+
+    def __init__(self, link: LocalLink | None = None) -> None:
         super().__init__('hydrotest_recorder')
         cfg = declare(self, PARAMS)
         if not cfg['bag_path']:
@@ -112,12 +122,14 @@ class RecorderNode(Node):
         for topic in cfg['topics']:
             self._writer.add_topic(topic, TOPIC_TYPES[topic])
             msg_type = message_class(TOPIC_TYPES[topic])
-            if drained:
+            if link is not None and topic in link.topics:
+                link.create_tap(topic, functools.partial(self._record, topic))
+            elif drained:
                 self._subscriptions_to_drain.append((topic, self._streams.create_subscription(
                     msg_type, topic, _never_called, CONTROL_QOS, raw=True)))
             else:
                 self.create_subscription(msg_type, topic,
-                                         lambda data, topic=topic: self._record(topic, data),
+                                         functools.partial(self._record, topic),
                                          CONTROL_QOS, raw=True)
         self._diagnostics_in = self.create_subscription(
             DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, CONTROL_QOS)

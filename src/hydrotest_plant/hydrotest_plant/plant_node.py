@@ -100,7 +100,7 @@ PARAMS = (
 class PlantNode(Node):
     """Publishes the table and actuator state, integrates on each valve command.
 
-    `link` (composed mode) carries table_state and valve_command in-process (LocalLink).
+    `link` (composed mode) carries the topics it links in-process (LocalLink).
     """
 
     def __init__(self, link: LocalLink | None = None) -> None:
@@ -142,10 +142,10 @@ class PlantNode(Node):
             link.create_publisher(self, TableState, TABLE_STATE, CONTROL_QOS), self._faults,
             retry_s=retry_s)
         self._actuator_pub = GuardedPublisher(
-            self.create_publisher(ActuatorState, ACTUATOR_STATE, CONTROL_QOS), self._faults,
+            link.create_publisher(self, ActuatorState, ACTUATOR_STATE, CONTROL_QOS), self._faults,
             retry_s=retry_s)
         self._actuator_readers = ReaderCount(self._actuator_pub)
-        self._clock_pub = GuardedPublisher(self.create_publisher(ClockMsg, CLOCK, 10),
+        self._clock_pub = GuardedPublisher(link.create_publisher(self, ClockMsg, CLOCK, 10),
                                            self._faults)
         self._diag_pub = GuardedPublisher(
             self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS), self._faults)

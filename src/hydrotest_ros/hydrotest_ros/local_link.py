@@ -3,7 +3,8 @@
 The idea of rclcpp's intra-process communication, for rclpy: when the plant and the
 controller live in one process, the lockstep hop TableState -> ValveCommand goes as a
 Python call with the message object instead of through DDS (serialize, shared memory,
-deserialize, executor dispatch).
+deserialize, executor dispatch), and a recorder in the process taps every linked topic
+(gets each message's bytes as it is published).
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
+from rclpy.serialization import serialize_message
 
 from hydrotest_ros.publishing import ReaderCount
 
@@ -49,13 +51,18 @@ class LocalLink:
       ever deeper recursion, and everything a callback does after its publish happens
       before the next delivery, as over DDS. After `slice_s` of draining the drain stops
       and re-arms the timer, so that the executor runs the other ready callbacks (DDS
-      subscriptions such as the recorder's, diagnostics timers, the monitor) in between.
+      subscriptions, diagnostics timers, the monitor) in between.
+    - A tap (`create_tap`, the recorder) is called during `publish` with the message's
+      serialized bytes: it sees every message of the topic in publish order, never lags
+      behind the loop, and holds no reference a publisher could refill. A tap must not
+      publish on a linked topic. Taps count as subscriptions of the topic.
     """
 
     def __init__(self, topics: Iterable[str] = (), *, slice_s: float = DEFAULT_SLICE_S) -> None:
         self.topics = frozenset(topics)
         self._slice_ns = round(slice_s * 1e9)
         self._subscribers: dict[str, list[Callable[[Any], None]]] = {}
+        self._taps: dict[str, list[Callable[[bytes], None]]] = {}
         self._queue: collections.deque[tuple[Callable[[Any], None], Any]] = collections.deque()
         self._draining = False
         self._resume = None
@@ -82,13 +89,27 @@ class LocalLink:
         self._subscribers.setdefault(topic, []).append(callback)
         return callback
 
+    def create_tap(self, topic: str, callback: Callable[[bytes], None]) -> None:
+        """Call `callback(data)` with the serialized CDR of every message published on the
+        linked `topic` in this process, during the publish."""
+        if topic not in self.topics:
+            raise ValueError(f'{topic} is not a linked topic (linked: {sorted(self.topics)})')
+        self._taps.setdefault(topic, []).append(callback)
+
+    def taps(self, topic: str) -> list[Callable[[bytes], None]]:
+        """The taps of `topic` (empty if none)."""
+        return self._taps.get(topic, [])
+
     def subscriber_count(self, topic: str) -> int:
-        """Linked subscriptions of `topic`."""
-        return len(self._subscribers.get(topic, ()))
+        """Linked subscriptions and taps of `topic`."""
+        return len(self._subscribers.get(topic, ())) + len(self._taps.get(topic, ()))
 
     def deliver(self, topic: str, msg: Any) -> None:
         """Queue `msg` for the linked subscriptions of `topic` (the executor drains the queue)."""
-        for callback in self._subscribers.get(topic, ()):
+        callbacks = self._subscribers.get(topic)
+        if not callbacks:
+            return
+        for callback in callbacks:
             self._queue.append((callback, msg))
         if not self._draining:
             self._resume.reset()
@@ -126,11 +147,17 @@ class LinkedPublisher:
         self.topic_name = topic
 
     def publish(self, msg: Any) -> None:
-        """Publish to DDS if anyone there subscribes; deliver to the linked subscriptions."""
+        """Publish to DDS if anyone there subscribes; hand the bytes to the taps; deliver to
+        the linked subscriptions."""
         if self._dds_readers():
             self._dds.publish(msg)
+        taps = self._link.taps(self.topic_name)
+        if taps:
+            data = msg if isinstance(msg, bytes) else serialize_message(msg)
+            for tap in taps:
+                tap(data)
         self._link.deliver(self.topic_name, msg)
 
     def get_subscription_count(self) -> int:
-        """Matched DDS subscriptions (read now) plus linked subscriptions."""
+        """Matched DDS subscriptions (read now) plus linked subscriptions and taps."""
         return self._dds_readers.refresh() + self._link.subscriber_count(self.topic_name)
