@@ -27,6 +27,7 @@ def _run(args: argparse.Namespace) -> int:
 
 def _up(args: argparse.Namespace) -> int:
     """`hydrotest up`: one test through the graph, then the grades from the bag."""
+    from hydrotest_bringup.errors import GraphError
     from hydrotest_bringup.graph import GraphConfig, Layout, run_graph
     from hydrotest_bringup.preflight import PreflightError, preflight
     from hydrotest_bringup.reporting import print_bag_grades
@@ -44,7 +45,11 @@ def _up(args: argparse.Namespace) -> int:
     except PreflightError as exc:
         print(f'hydrotest up: {exc}', file=sys.stderr)
         return 2
-    result = run_graph(cfg)
+    try:
+        result = run_graph(cfg)
+    except GraphError as exc:
+        print(f'hydrotest up: {exc}', file=sys.stderr)
+        return 1
     print(f'{result.steps} steps in {result.wall_s:.2f} s wall: real-time factor '
           f'{result.real_time_factor:.3f} ({cfg.layout.value}, {cfg.time_mode})')
     print('per step [us]: ' + ', '.join(f'{phase} {us:.1f}'

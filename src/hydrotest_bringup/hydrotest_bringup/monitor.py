@@ -68,6 +68,7 @@ class GraphMonitor(Node):
         self.plant: dict[str, str] = {}
         self.recorder: dict[str, str] = {}
         self.completion: dict[str, str] = {}
+        self.failure = ''  # what ended the run early, raised by wait() (not in a callback)
         self.create_subscription(DiagnosticArray, DIAGNOSTICS, self._on_diagnostics, CONTROL_QOS)
 
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
@@ -82,8 +83,8 @@ class GraphMonitor(Node):
                 self.plant = values
             elif status.name == RECORDER_STATUS:
                 self.recorder = values
-                if values.get('state') == 'error':
-                    raise GraphError(f'recorder: {status.message}')
+                if values.get('state') == 'error' and not self.failure:
+                    self.failure = f'recorder: {status.message}'
 
     @property
     def done(self) -> bool:
@@ -102,6 +103,8 @@ class GraphMonitor(Node):
         try:
             while not self.done:
                 executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+                if self.failure:
+                    raise GraphError(self.failure)
                 if cpu_start is None and self.run_state is not RunState.WAITING:
                     cpu_start = cpu_seconds(procs)
                 if cpu_end is None and self.run_state is RunState.COMPLETE:

@@ -27,9 +27,11 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
     """Init rclpy, build the node(s), spin until SIGINT or shutdown, clean up; return exit code.
 
     SIGINT (Ctrl-C) and an external shutdown end the node normally (exit 0), so that
-    Fast DDS releases its shared-memory segments. SIGINT does not raise KeyboardInterrupt
-    inside whatever callback runs (a recorder half-way through writing a message): rclpy's
-    handler shuts the context down and the spin loop ends after the callback.
+    Fast DDS releases its shared-memory segments, also while the node is still being built
+    (whatever the constructor raises on the shut-down context). SIGINT does not raise
+    KeyboardInterrupt inside whatever callback runs (a recorder half-way through writing a
+    message): rclpy's handler shuts the context down and the spin loop ends after the
+    callback.
     A configuration error ends it with exit code 2 and a one-line message on stderr,
     before the node spins: a malformed params file or -p rule (before rclpy.init); an
     unknown key of the node's own or a value of the wrong type or out of range (when the
@@ -55,8 +57,12 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
                 made = make_node()
             nodes = made if isinstance(made, list) else [made]
             check_overrides(nodes, sources)
-        except CONFIG_ERRORS as exc:
-            return _config_error(label, exc)
+        except Exception as exc:
+            if not rclpy.ok():  # SIGINT while the node was being built: a normal stop
+                return 0
+            if isinstance(exc, CONFIG_ERRORS):
+                return _config_error(label, exc)
+            raise
         for node in nodes:
             executor.add_node(node)
         while rclpy.ok():
