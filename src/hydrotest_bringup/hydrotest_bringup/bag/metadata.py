@@ -11,6 +11,9 @@ METADATA_FILE = 'metadata.yaml'
 VERSION = 9
 ROS_DISTRO = 'jazzy'
 _INFINITE = {'sec': 9223372036, 'nsec': 854775807}  # rmw's "infinite" duration
+_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
+"""libyaml's emitter when PyYAML has it (5x faster, the same text): the recorder rewrites
+metadata.yaml at every split, in the composed layout on the loop's thread."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +40,7 @@ class TopicInfo:
 
     def qos_yaml(self) -> str:
         """The same profiles as the YAML string MCAP channel metadata carries."""
-        return yaml.safe_dump(self.qos_profiles(), sort_keys=False)
+        return yaml.dump(self.qos_profiles(), Dumper=_DUMPER, sort_keys=False)
 
 
 @dataclass
@@ -99,7 +102,7 @@ def write_metadata(bag_dir: Path, document: dict) -> None:
     """Write metadata.yaml atomically (temp file, fsync, rename): never a half-written file."""
     tmp = bag_dir / f'.{METADATA_FILE}.tmp'
     with tmp.open('w') as out:
-        yaml.safe_dump(document, out, sort_keys=False)
+        yaml.dump(document, out, Dumper=_DUMPER, sort_keys=False)
         out.flush()
         os.fsync(out.fileno())
     tmp.replace(bag_dir / METADATA_FILE)
