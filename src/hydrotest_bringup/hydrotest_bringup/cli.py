@@ -164,7 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument('--bag', default='bags/up', help='bag directory to record to')
     up.add_argument('--overwrite', action='store_true', help='replace an existing bag')
     up.add_argument('--no-record', action='store_true', help='run without the recorder')
-    up.add_argument('--timeout-s', type=float, default=600.0)
+    up.add_argument('--timeout-s', type=float, default=600.0,
+                    help='give up (exit code 1) if the run is not complete and recorded '
+                         'after this much wall time [s]')
     up.add_argument('--cpu-affinity', default='auto', choices=['auto', 'off'],
                     help='auto: pin the lockstep loop to CPUs of its own, the other nodes to '
                     'the rest; off: leave placement to the scheduler')
