@@ -36,6 +36,12 @@ def _graph_environment() -> dict[str, str]:
 
 
 @pytest.fixture
+def domain_id() -> int:
+    """A ROS domain id of this test's own, for rclpy in the test process itself."""
+    return _fresh_domain_id()
+
+
+@pytest.fixture
 def ros_env() -> dict[str, str]:
     """The environment for one test graph: own domain id, loopback-only DDS."""
     return _graph_environment()

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import pytest
 import rclpy
-from conftest import _fresh_domain_id
 from rclpy.context import Context
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -21,10 +20,10 @@ PING, PONG = '/link_test/ping', '/link_test/pong'
 
 
 @pytest.fixture
-def context():
+def context(domain_id):
     """An rclpy context of its own (own domain id, loopback DDS), shut down afterwards."""
     ctx = Context()
-    rclpy.init(context=ctx, domain_id=_fresh_domain_id())
+    rclpy.init(context=ctx, domain_id=domain_id)
     yield ctx
     ctx.try_shutdown()
 

@@ -5,7 +5,6 @@ import subprocess
 
 import pytest
 import rclpy
-from conftest import _fresh_domain_id
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
@@ -16,10 +15,10 @@ from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS
 pytestmark = pytest.mark.graph
 
 
-def test_a_recorder_error_ends_the_wait_with_its_message():
+def test_a_recorder_error_ends_the_wait_with_its_message(domain_id):
     """The recorder reports ERROR on /diagnostics: wait() raises GraphError with the
     recorder's message (raised by wait, not from inside the executor's callback)."""
-    rclpy.init(domain_id=_fresh_domain_id())
+    rclpy.init(domain_id=domain_id)
     monitor = GraphMonitor(expect_recorder=True)
     recorder = Node('fake_recorder')
     status = DiagnosticStatus(level=DiagnosticStatus.ERROR, name=RECORDER_STATUS,

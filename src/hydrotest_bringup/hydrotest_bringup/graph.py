@@ -137,17 +137,31 @@ def start_processes(cfg: GraphConfig, cpus: dict[tuple[str, str], int] | None = 
                     ) -> dict[tuple[str, str], subprocess.Popen]:
     """Start every node the layout does not host in-process as its own process (recorder
     first, plant last), each pinned to its CPU in `cpus` at once (before the process has
-    started its DDS threads, which inherit the pinning)."""
+    started its DDS threads, which inherit the pinning).
+
+    Each starts with SIGINT blocked (the signal mask is inherited): a SIGINT that arrives
+    while it still imports (stop_processes giving up early) waits until run_node has its
+    handlers in place and unblocks it, and then ends the node normally, instead of
+    raising KeyboardInterrupt in the middle of an import."""
     procs = {}
     for key, params in sorted(cfg.node_parameters().items(), key=lambda kv: kv[0] == PLANT):
         if key in cfg.layout.in_process():
             continue
         exe = find_executable(*key)
-        procs[key] = subprocess.Popen([str(exe), *ros_arguments(params, None, cfg.params_file)],
-                                      stdin=subprocess.DEVNULL)
+        procs[key] = start_node_process([str(exe), *ros_arguments(params, None,
+                                                                  cfg.params_file)])
         if cpus and key in cpus:
             pin_process(procs[key].pid, cpus[key])
     return procs
+
+
+def start_node_process(argv: list[str], **popen_kwargs) -> subprocess.Popen:
+    """Popen `argv` (a hydrotest node) with SIGINT blocked in it until run_node unblocks it."""
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        return subprocess.Popen(argv, stdin=subprocess.DEVNULL, **popen_kwargs)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
 def stop_processes(procs: dict[tuple[str, str], subprocess.Popen], timeout_s: float = 15.0) -> None:

@@ -123,8 +123,8 @@ class GraphMonitor(Node):
             for node in nodes:
                 executor.remove_node(node)
             executor.shutdown()
-        if progress:
-            self._print_progress(final=True)
+            if progress:  # ends the progress line, also before an error's message
+                self._print_progress(final=True)
         prefix = 'us_per_step:'
         phases = {k[len(prefix):]: float(v) for k, v in self.completion.items()
                   if k.startswith(prefix)}

@@ -49,6 +49,9 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
         rclpy.init(args=args)
     except _rclpy.RCLError as exc:  # what rcl refuses beyond the checks above
         return _config_error(label, f'rcl refused the ROS arguments: {exc}')
+    # a launcher may start us with SIGINT blocked (hydrotest_bringup.graph): from here on
+    # it stops the node normally, a SIGINT that came during the imports included
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     nodes: list[Node] = []
     executor = EventsExecutor()
     try:
