@@ -47,8 +47,8 @@ ARM = '/hydrotest/arm'
 ACTIVE, HOLD, STOPPED = 0, 1, 2
 NULL_SPOOL_M = 1e-12       # "valves at null": max |x_v| [m]; running, 1e-6 at rest to 1e-4
                            # in the test; nulled, it decays (valve bandwidth) to ~1e-300
-MOVING_STEP = 2500         # the kill comes in the test signal's first burst (x, 1.7 mm,
-MOVING_SPEED = 0.02        # up to 0.13 m/s from step ~1200) while the table moves [m/s]
+MOVING_STEP = 250          # the kill comes in the test signal's first burst (x, 1.7 mm,
+MOVING_SPEED = 0.02        # up to 0.13 m/s from 0.12 s) while the table moves [m/s]
 PLANT_STARTS = 5           # tries at a plant start that the watchdog leaves ACTIVE
 RING_S = 0.5               # stopped mid-motion, the table rings on its oil columns (x
 RING_GROWTH = 1.5          # +/- 0.4 mm, 30-70 mm/s, decaying over seconds) and sags (bypass
@@ -61,8 +61,9 @@ REST_SPEED = 5e-5          # m/s and rad/s: the speed falls through it ~0.3 s af
                            # and on to < 1 um/s; in the hold (ring-down, ramp) up to 40 mm/s
 REST_FOR_S = 1.0           # ... without a break for this long (1000 steps)
 REST_WITHIN_S = 30.0       # wall time from the arm (measured 2-3 s)
-DURATION_S = '10.0'        # rig time of the test signal: 100 s of wall time, longer than
+DURATION_S = '100.0'       # rig time of the test signal at 1 kHz wall time, longer than
 TOTAL_STEPS = '100000'     # a scenario (the reference is 100 chunks, 19 MB)
+DT_S = '0.001'             # one step per tick of the 1 kHz wall timer
 HOME = resolve_rig('nominal_l8').x1_home
 class NodeDiedError(AssertionError):
     """A node of the graph under test exited (its log tail is in the message)."""
@@ -166,7 +167,7 @@ class Watch:
 def _plant(processes, auto_arm: bool) -> Node:
     return Node('plant', processes.start(
         'hydrotest', 'run', 'hydrotest_plant', 'plant', '--ros-args',
-        '-p', 'time_mode:=wall', '-p', 'wall_rate_hz:=1000.0',
+        '-p', 'time_mode:=wall', '-p', 'wall_rate_hz:=1000.0', '-p', f'dt:={DT_S}',
         '-p', f'command_timeout_s:={TIMEOUT_S}', '-p', f'auto_arm:={str(auto_arm).lower()}',
         '-p', 'expected_subscribers:=2'))   # the controller and the watcher
 
@@ -180,6 +181,7 @@ def _setpoints(processes, subscribers: int = 2) -> Node:
     return Node('setpoints', processes.start('hydrotest', 'run', 'hydrotest_setpoints',
                                              'setpoints', '--ros-args',
                                              '-p', f'duration_s:={DURATION_S}',
+                                             '-p', f'dt:={DT_S}',
                                              '-p', f'expected_subscribers:={subscribers}'))
 
 

@@ -153,9 +153,9 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument('--signal', default='', help="signal of the set ('': its default)")
     up.add_argument('--duration-s', type=float, default=0.0,
                     help='test length [s] (0: the whole signal plus 0.1 s settling)')
-    up.add_argument('--dt', type=float, default=1e-4,
-                    help='control period [s]; in wall time the rig advances one dt per tick of '
-                         '--wall-rate-hz')
+    up.add_argument('--dt', type=float, default=None,
+                    help='control period [s] (default: 1e-4 in lockstep, 1/--wall-rate-hz in '
+                         'wall time, where the rig advances one dt per tick)')
     up.add_argument('--bandwidth-hz', type=float, default=20.0,
                     help='closed-loop triple pole [Hz]')
     up.add_argument('--time-mode', default='lockstep', choices=['lockstep', 'wall'])

@@ -55,7 +55,7 @@ class GraphConfig:
     signal_set: str = 'standard'
     signal: str = ''
     duration_s: float = 0.0
-    dt: float = 1e-4
+    dt: float | None = None           # control period [s]; None: period_s
     bandwidth_hz: float = 20.0
     time_mode: str = 'lockstep'
     wall_rate_hz: float = 1000.0
@@ -66,11 +66,19 @@ class GraphConfig:
     params_file: Path | None = None   # --params-file for every node (after the -p values)
     cpu_affinity: bool = True         # pin the processes (hydrotest_bringup.affinity)
 
+    @property
+    def period_s(self) -> float:
+        """The control period [s]: dt if given, else 100 us (10 kHz) in lockstep and the
+        wall period 1/wall_rate_hz in wall time (the plant advances one dt per tick)."""
+        if self.dt is not None:
+            return self.dt
+        return 1.0 / self.wall_rate_hz if self.time_mode == 'wall' else 1e-4
+
     def node_parameters(self) -> dict[tuple[str, str], dict[str, str]]:
         """ROS parameters of every node of the graph, as strings for `-p name:=value`."""
         recording = self.bag is not None
         params = {
-            PLANT: {'rig': self.rig, 'dt': repr(self.dt), 'time_mode': self.time_mode,
+            PLANT: {'rig': self.rig, 'dt': repr(self.period_s), 'time_mode': self.time_mode,
                     'wall_rate_hz': repr(self.wall_rate_hz),
                     'auto_arm': 'true',  # an unattended test run: armed once the graph is up
                     # table_state readers: the controller, and the recorder when recording
@@ -80,7 +88,7 @@ class GraphConfig:
                          # valve_command readers: the plant (+ recorder)
                          'expected_subscribers': str(2 if recording else 1)},
             SETPOINTS: {'signal_set': self.signal_set, 'signal': self.signal, 'rig': self.rig,
-                        'dt': repr(self.dt), 'duration_s': repr(self.duration_s),
+                        'dt': repr(self.period_s), 'duration_s': repr(self.duration_s),
                         # setpoint_chunk readers: controller, plant (+ recorder)
                         'expected_subscribers': str(3 if recording else 2)},
         }

@@ -55,6 +55,11 @@ def plant_config(values: dict) -> PlantConfig:
     except ValueError:
         raise PlantConfigError(f"parameter time_mode: {values['time_mode']!r} is not one of "
                                f'{[m.value for m in TimeMode]}') from None
+    if mode is TimeMode.WALL and abs(values['dt'] * values['wall_rate_hz'] - 1.0) > 1e-6:
+        raise PlantConfigError(
+            f"time_mode wall: dt {values['dt']:g} s is not the wall period 1/wall_rate_hz = "
+            f"{1.0 / values['wall_rate_hz']:g} s (a wall-time plant advances dt per tick of "
+            'wall_rate_hz); make them agree, and the setpoint node\'s dt with them')
     rig = resolve_rig(values['rig'])
     try:
         limits = Limits.from_values(limit_values(values))

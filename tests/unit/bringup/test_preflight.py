@@ -34,6 +34,15 @@ def test_the_demo_configuration_passes(tmp_path):
     preflight(GraphConfig(bag=None, params_file=Path(_file(tmp_path, 'p.yaml', PARAMS_FILE))))
 
 
+def test_the_control_period_follows_the_time_mode_unless_given():
+    assert GraphConfig().period_s == 1e-4                       # lockstep at 10 kHz
+    assert GraphConfig(time_mode='wall').period_s == 1e-3       # the 1 kHz wall timer's period
+    assert GraphConfig(time_mode='wall', wall_rate_hz=1e4).period_s == 1e-4
+    assert GraphConfig(time_mode='wall', dt=2e-3).period_s == 2e-3
+    plant = GraphConfig(time_mode='wall').node_parameters()[('hydrotest_plant', 'plant')]
+    assert float(plant['dt']) * float(plant['wall_rate_hz']) == 1.0
+
+
 # case: (GraphConfig changes, with {rig}/{set} as broken files' paths; message after 'FILE: ')
 BAD = {
     'rig value out of range': ({'rig': '{rigfile}'},
@@ -59,6 +68,10 @@ BAD = {
     'negative duration': ({'duration_s': -1.0}, r'--duration-s -1\.0: out of range for '
                                                 r'/hydrotest_setpoints; allowed: a float in '
                                                 r'\[0, 3600\] s$'),
+    'wall period is not dt': ({'time_mode': 'wall', 'dt': 1e-4},
+                              r'time_mode wall: dt 0\.0001 s is not the wall period '
+                              r'1/wall_rate_hz = 0\.001 s \(a wall-time plant advances dt per '
+                              r'tick of wall_rate_hz\)'),
     'wall rate out of range': ({'wall_rate_hz': 1e6}, r'--wall-rate-hz 1000000\.0: out of range '
                                                       r'for /hydrotest_plant'),
     'bag exists': ({'bag': '{bag}', 'overwrite': False},
