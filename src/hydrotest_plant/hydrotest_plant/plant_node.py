@@ -5,8 +5,10 @@ wait for the ValveCommand of step k, integrate one period with it held, repeat.
 The first state goes out only after the start-up barrier: armed, the expected
 number of table_state subscribers matched, and the test length known from the
 first SetpointChunk. At the last step the plant announces RunState.COMPLETE.
-Wall time: integrate on a steady timer, hold the newest command, and null the
-valves when no command arrived for `command_timeout_s` (watchdog).
+Wall time: after the barrier, state 0 waits for its command as in lockstep (a
+controller still taking in the reference must not trip the watchdog before the run
+begins); from that command on, integrate on a steady timer, hold the newest command, and
+null the valves when no command arrived for `command_timeout_s` (watchdog).
 Every state is checked by the supervisor (hydrotest_plant.supervisor) before it goes out;
 the valves stay at null until armed and after a stop. The per-step messages travel as
 CDR bytes written and read by hydrotest_ros.cdr (no rclpy message objects on the hot path).
@@ -71,8 +73,9 @@ PARAMS = (
     Param('wall_rate_hz', 1000.0, 'step rate in wall mode [Hz]', 1.0, 20000.0),
     Param('command_timeout_s', 0.01, 'wall mode watchdog (limit command_staleness): a command '
           'older than this stops the rig, valves at null [s]', 1e-4, 10.0),
-    Param('lockstep_command_timeout_s', 5.0, 'lockstep: no command for the current step for '
-          'this long (wall time) stops the rig and re-sends the state [s]', 0.1, 3600.0),
+    Param('lockstep_command_timeout_s', 5.0, 'lockstep (and wall time\'s state 0): no command '
+          'for the current step for this long (wall time) stops the rig and re-sends the '
+          'state [s]', 0.1, 3600.0),
     Param('expected_subscribers', 1, 'lockstep barrier: table_state subscribers to wait for',
           1, 64),
     Param('clock_period_steps', 10, 'publish /clock every N steps (1 kHz at 10 kHz)', 1, 100000),
@@ -158,9 +161,8 @@ class PlantNode(Node):
         self._barrier = self.create_timer(0.01, self._check_barrier, clock=steady)
         self._wall_timer = None
         self.create_timer(1.0, self._publish_status, clock=steady)
-        if self.cfg.time_mode is TimeMode.LOCKSTEP:
-            self.create_timer(min(1.0, self.cfg.lockstep_command_timeout_s / 2),
-                              self._check_lockstep_stall, clock=steady)
+        self.create_timer(min(1.0, self.cfg.lockstep_command_timeout_s / 2),
+                          self._check_lockstep_stall, clock=steady)
         if self.cfg.auto_arm:
             self.supervisor.arm()
         self.get_logger().info(
@@ -216,10 +218,7 @@ class PlantNode(Node):
         self.get_logger().info(f'barrier passed ({subscribers} subscribers): running; '
                                f'wake-up latency request {self._wakeup_latency.status}')
         self._announce()
-        if self.cfg.time_mode is TimeMode.WALL:
-            self._wall_timer = self.create_timer(1.0 / self.cfg.wall_rate_hz, self._wall_tick,
-                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._publish_state()
+        self._publish_state()  # in wall time too: the first command starts the wall timer
 
     def _on_arm(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.message = self.supervisor.arm()
@@ -275,15 +274,20 @@ class PlantNode(Node):
         self._last_command_wall = time.monotonic()
         if lockstep:
             self._advance()
+        elif self._wall_timer is None:  # state 0 answered: the run begins
+            self._wall_timer = self.create_timer(1.0 / self.cfg.wall_rate_hz, self._wall_tick,
+                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _wall_tick(self) -> None:
         self._advance(staleness_s=time.monotonic() - self._last_command_wall)
 
     def _check_lockstep_stall(self) -> None:
-        """Lockstep with no command for the current step for too long: stop, re-send the
-        state (a restarted controller answers it) and report."""
+        """Lockstep (or wall time's state 0) with no command for the current step for too
+        long: stop, re-send the state (a restarted controller answers it) and report. Once
+        the wall timer runs, the watchdog covers a silent controller instead."""
         waited = time.monotonic() - self._last_command_wall
-        if self._state is not RunState.RUNNING or waited < self.cfg.lockstep_command_timeout_s:
+        if (self._state is not RunState.RUNNING or self._wall_timer is not None
+                or waited < self.cfg.lockstep_command_timeout_s):
             return
         if not self.supervisor.valves_null:
             self.supervisor.stop(f'no valve command for step {self.plant.step_index} in '
