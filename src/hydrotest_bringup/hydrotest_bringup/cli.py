@@ -60,6 +60,11 @@ def _up(args: argparse.Namespace) -> int:
           + (', '.join(f'{name} {cpu}' for name, cpu in result.cpus.items()) or 'none'))
     if result.bag is not None:
         print_bag_grades(result.bag)
+    if result.supervisor == 'stopped':  # the test did not run as configured
+        print(f"hydrotest up: the plant's supervisor stopped the run "
+              f'({result.supervisor_reason}); the valves were at null from then on',
+              file=sys.stderr)
+        return 1
     return 0
 
 

@@ -139,6 +139,8 @@ class RunResult:
     wakeup_latency: str                 # what the plant's PM QoS request got
     cpus: dict[str, int]                # CPU of each pinned process (empty: none pinned)
     bag: Path | None
+    supervisor: str = 'active'          # the plant's supervisor at completion, and why
+    supervisor_reason: str = ''
 
 
 def start_processes(cfg: GraphConfig, cpus: dict[tuple[str, str], int] | None = None
@@ -213,7 +215,8 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
         rclpy.try_shutdown()
     return RunResult(result.wall_s, result.steps, result.real_time_factor, result.us_per_step,
                      result.cpu_us_per_step, result.wakeup_latency,
-                     {key[1]: cpu for key, cpu in cpus.items()}, cfg.bag)
+                     {key[1]: cpu for key, cpu in cpus.items()}, cfg.bag, result.supervisor,
+                     result.supervisor_reason)
 
 
 def _composed_arguments(cfg: GraphConfig) -> list[str]:

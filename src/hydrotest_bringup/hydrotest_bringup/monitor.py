@@ -33,7 +33,7 @@ class MonitorResult:
     the mean microseconds per step of each phase of the lockstep period; and the CPU time
     per step of every node process (or of this process for a composed graph) from the
     start of the run to its completion [us]; what the plant's wake-up latency request got
-    (hydrotest_ros.wakeup_latency)."""
+    (hydrotest_ros.wakeup_latency); the supervisor's state at completion and why."""
 
     wall_s: float
     steps: int
@@ -41,6 +41,8 @@ class MonitorResult:
     us_per_step: dict[str, float]
     cpu_us_per_step: dict[str, float]
     wakeup_latency: str
+    supervisor: str = 'active'
+    supervisor_reason: str = ''
 
 
 def cpu_seconds(procs: dict[tuple[str, str], subprocess.Popen]) -> dict[str, float]:
@@ -133,7 +135,9 @@ class GraphMonitor(Node):
                 for name in cpu_start if name in cpu_end} if cpu_start and cpu_end else {})
         return MonitorResult(float(self.completion['wall_s']), steps,
                              float(self.completion['real_time_factor']), phases, cpu,
-                             self.completion.get('wakeup_latency', 'unknown'))
+                             self.completion.get('wakeup_latency', 'unknown'),
+                             self.completion.get('supervisor', 'unknown'),
+                             self.completion.get('supervisor_reason', ''))
 
     def _print_progress(self, final: bool = False) -> None:
         total = self.last_step + 1 if self.last_step >= 0 else 0

@@ -355,6 +355,7 @@ class PlantNode(Node):
             'wall_s': f'{wall:.6f}',
             'real_time_factor': f'{self.plant.step_index * self.cfg.dt / wall:.4f}',
             'supervisor': self.supervisor.state.name.lower(),
+            'supervisor_reason': self.supervisor.reason,
             **{f'us_per_step:{phase}': f'{us:.1f}' for phase, us in
                self._timer.per_step_us(self.plant.step_index, total=True).items()}}
         if self._wall_timer is not None:
