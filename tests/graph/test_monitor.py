@@ -44,19 +44,3 @@ def test_up_that_times_out_says_so_without_a_traceback(ros_env, tmp_path):
         'hydrotest up: run not complete after 1 s (plant: '), proc.stderr
     assert 'Traceback' not in proc.stderr
 
-
-def test_up_whose_supervisor_stopped_the_run_fails_after_the_grades(ros_env, tmp_path):
-    """A limit trips (translation 0.5 mm, action stop, in the first 1.7 mm burst): the run
-    goes on to its end with the valves at null, the grades are printed, and hydrotest up
-    says what stopped it and exits with 1."""
-    params = tmp_path / 'tight.yaml'
-    params.write_text('hydrotest_plant:\n  ros__parameters:\n'
-                      '    limits.translation: 0.0005\n    limits.translation_action: stop\n')
-    proc = subprocess.run(['hydrotest', 'up', '--duration-s', '0.2', '--bag',
-                           str(tmp_path / 'bag'), '--params-file', str(params)],
-                          env=ros_env, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 1, proc.stderr[-3000:]
-    assert 'tracking' in proc.stdout  # the grades of what was recorded
-    last = proc.stderr.strip().splitlines()[-1]
-    assert last.startswith("hydrotest up: the plant's supervisor stopped the run (limit "
-                           'translation'), last

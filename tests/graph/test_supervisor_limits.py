@@ -22,15 +22,17 @@ pytestmark = pytest.mark.graph
 ACTIVE, HOLD, STOPPED = 0, 1, 2
 
 
-def run_up(env: dict, tmp_path: Path, limits: str, *args: str) -> Path:
+def run_up(env: dict, tmp_path: Path, limits: str, *args: str,
+           returncode: int = 0) -> tuple[Path, subprocess.CompletedProcess]:
+    """`hydrotest up` for 1 s with the plant's `limits`; the bag and the finished process."""
     params = tmp_path / 'limits.yaml'
     params.write_text(f'hydrotest_plant:\n  ros__parameters:\n    limits:\n{limits}')
     bag = tmp_path / 'bag'
     proc = subprocess.run(['hydrotest', 'up', '--duration-s', '1.0', '--bag', str(bag),
                            '--params-file', str(params), *args],
                           env=env, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    return bag
+    assert proc.returncode == returncode, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return bag, proc
 
 
 def read_bag(bag: Path) -> tuple[dict[str, np.ndarray], list[DiagnosticArray]]:
@@ -62,7 +64,7 @@ def plant_statuses(diagnostics: list[DiagnosticArray]) -> list[tuple[int, str, d
 
 def test_a_hold_limit_freezes_the_test_and_brings_the_table_to_rest_at_home(ros_env,
                                                                             tmp_path):
-    bag = run_up(ros_env, tmp_path, '      translation: 0.0005\n', '--layout', 'composed')
+    bag, _ = run_up(ros_env, tmp_path, '      translation: 0.0005\n', '--layout', 'composed')
     run, diagnostics = read_bag(bag)
     beyond = np.max(np.abs(run['position'][:, :3]), axis=1) > 0.0005
     tripped = int(np.argmax(beyond))
@@ -82,7 +84,8 @@ def test_a_hold_limit_freezes_the_test_and_brings_the_table_to_rest_at_home(ros_
 
 
 def test_a_stop_limit_nulls_the_valves_until_re_armed(ros_env, tmp_path):
-    bag = run_up(ros_env, tmp_path, '      velocity: 0.05\n      velocity_action: stop\n')
+    bag, proc = run_up(ros_env, tmp_path, '      velocity: 0.05\n      velocity_action: stop\n',
+                       returncode=1)
     run, diagnostics = read_bag(bag)
     beyond = np.max(np.abs(run['velocity'][:, :3]), axis=1) > 0.05
     tripped = int(np.argmax(beyond))
@@ -96,3 +99,8 @@ def test_a_stop_limit_nulls_the_valves_until_re_armed(ros_env, tmp_path):
     assert level == 2 and 'supervisor stopped' in message                # ERROR
     assert f'limit velocity at step {run["step"][tripped]}' in values['supervisor_reason']
     assert values['armed'] == 'False'
+    # the grades of what was recorded, then hydrotest up says what stopped the run
+    assert 'tracking' in proc.stdout
+    assert proc.stderr.strip().splitlines()[-1].startswith(
+        "hydrotest up: the plant's supervisor stopped the run (limit velocity at step "
+        f'{run["step"][tripped]}')
