@@ -162,7 +162,7 @@ class PlantNode(Node):
         self._wall_timer = None
         self.create_timer(1.0, self._publish_status, clock=steady)
         self.create_timer(min(1.0, self.cfg.lockstep_command_timeout_s / 2),
-                          self._check_lockstep_stall, clock=steady)
+                          self._check_command_stall, clock=steady)
         if self.cfg.auto_arm:
             self.supervisor.arm()
         self.get_logger().info(
@@ -281,7 +281,7 @@ class PlantNode(Node):
     def _wall_tick(self) -> None:
         self._advance(staleness_s=time.monotonic() - self._last_command_wall)
 
-    def _check_lockstep_stall(self) -> None:
+    def _check_command_stall(self) -> None:
         """Lockstep (or wall time's state 0) with no command for the current step for too
         long: stop, re-send the state (a restarted controller answers it) and report. Once
         the wall timer runs, the watchdog covers a silent controller instead."""
