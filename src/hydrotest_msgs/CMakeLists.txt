@@ -32,6 +32,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ValveCommand.msg"
   "msg/Setpoint.msg"
   "msg/SetpointChunk.msg"
+  "msg/ControllerReady.msg"
   DEPENDENCIES std_msgs
 )
 

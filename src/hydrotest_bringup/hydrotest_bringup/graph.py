@@ -77,23 +77,27 @@ class GraphConfig:
     def node_parameters(self) -> dict[tuple[str, str], dict[str, str]]:
         """ROS parameters of every node of the graph, as strings for `-p name:=value`."""
         recording = self.bag is not None
+        wall = self.time_mode == 'wall'
         params = {
             PLANT: {'rig': self.rig, 'dt': repr(self.period_s), 'time_mode': self.time_mode,
                     'wall_rate_hz': repr(self.wall_rate_hz),
                     'auto_arm': 'true',  # an unattended test run: armed once the graph is up
-                    # table_state readers: the controller, and the recorder when recording
-                    'expected_subscribers': str(2 if recording else 1)},
-            CONTROLLER: {'rig': self.rig, 'case': self.case,
+                    # table_state readers: the controller (+ recorder, + the setpoint node,
+                    # which paces its Setpoints by the states in wall time)
+                    'expected_subscribers': str(1 + recording + wall)},
+            CONTROLLER: {'rig': self.rig, 'case': self.case, 'time_mode': self.time_mode,
                          'bandwidth_hz': repr(self.bandwidth_hz),
                          # valve_command readers: the plant (+ recorder)
                          'expected_subscribers': str(2 if recording else 1)},
             SETPOINTS: {'signal_set': self.signal_set, 'signal': self.signal, 'rig': self.rig,
                         'dt': repr(self.period_s), 'duration_s': repr(self.duration_s),
+                        'time_mode': self.time_mode,
                         # setpoint_chunk readers: controller, plant (+ recorder)
                         'expected_subscribers': str(3 if recording else 2)},
         }
         if recording:
-            params[RECORDER] = {'bag_path': str(self.bag), 'overwrite': str(self.overwrite).lower()}
+            params[RECORDER] = {'bag_path': str(self.bag), 'overwrite': str(self.overwrite).lower(),
+                                'time_mode': self.time_mode}
             if self.layout is Layout.COMPOSED:  # one executor with the publishers: take each
                 params[RECORDER]['drain_period_s'] = '0.0'  # message, never leave one waiting
         return params

@@ -10,9 +10,12 @@ messages per wake-up instead of an executor dispatch per message, the recorder's
 at 40 k messages/s; DDS keeps what arrives in between, reliable KEEP_ALL, so nothing is
 lost). 0 takes each message as the executor dispatches it: for a recorder that shares its
 executor with the publishers (the composed layout), where a publisher must never wait for
-a reader only the same thread empties. Log time is the
-message's own stamp (every hydrotest topic starts with one), i.e. simulated time in
-lockstep, so that two identical runs log identically.
+a reader only the same thread empties.
+Log time: one time base per bag (`time_mode`, hydrotest_ros.time_base). In lockstep the
+control topics and /clock are logged at their own stamps (simulated time, so two identical
+runs log identically) and every other topic (/diagnostics, /parameter_events, ...) at the
+newest simulated time recorded so far, whatever its own stamp says; in wall time every
+message is logged at the system clock when it arrives (as rosbag2 does).
 In a process that hosts the publishers (the composed layout) the recorder takes the
 topics of the process's LocalLink from it (taps, `hydrotest_ros.local_link`): each
 message's bytes during its publish, no DDS. Through Fast DDS's intra-process path a reader
@@ -39,20 +42,30 @@ from rclpy.node import Node
 
 from hydrotest_bringup.bag.writer import DEFAULT_SPLIT_INTERVAL_S, BagWriter
 from hydrotest_bringup.echo_node import message_class
-from hydrotest_bringup.errors import BagError
+from hydrotest_bringup.errors import BagError, BagExistsError
 from hydrotest_bringup.provenance import provenance_records
+from hydrotest_model.enums import TimeMode
 from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.publishing import GuardedPublisher
 from hydrotest_ros.run_status import RunState, find_run_state
-from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TABLE_STATE, TOPIC_TYPES
+from hydrotest_ros.time_base import TIME_MODE_PARAM, TimeBase
+from hydrotest_ros.topics import (
+    CLOCK,
+    CONTROL_QOS,
+    CONTROL_TOPICS,
+    DIAGNOSTICS,
+    TABLE_STATE,
+    TOPIC_TYPES,
+)
 
 RECORDER_STATUS = 'hydrotest: recorder'
 PARAMS = (
     Param('bag_path', '', 'bag directory to create (rosbag2: metadata.yaml + .mcap files)'),
     Param('overwrite', False, 'replace an existing bag directory'),
+    TIME_MODE_PARAM,
     Param('split_interval_s', DEFAULT_SPLIT_INTERVAL_S,
           'wall time between finalized files [s]: the most a crash can lose', 0.05, 3600.0),
     Param('topics', list(TOPIC_TYPES), 'topics to record (types from the hydrotest graph)'),
@@ -67,6 +80,8 @@ PARAMS = (
 )
 
 
+SIMULATED_STAMPS = frozenset((*CONTROL_TOPICS, CLOCK))
+"""Topics logged at their own stamps in simulated time (deterministic payloads and stamps)."""
 MAX_DRAIN = 20_000
 """Most messages taken from one subscription per drain (the timers stay responsive)."""
 
@@ -104,9 +119,16 @@ class RecorderNode(Node):
         files = [f for f in cfg['provenance_files'] if f]
         if len(roles) != len(files):
             raise BagError('parameters provenance_roles and provenance_files differ in length')
-        self._writer = BagWriter(
-            cfg['bag_path'], overwrite=cfg['overwrite'], split_interval_s=cfg['split_interval_s'],
-            provenance=provenance_records(dict(zip(roles, files, strict=True)), {}))
+        try:
+            self._writer = BagWriter(
+                cfg['bag_path'], overwrite=cfg['overwrite'],
+                split_interval_s=cfg['split_interval_s'],
+                provenance=provenance_records(dict(zip(roles, files, strict=True)), {}))
+        except BagExistsError:
+            raise BagExistsError(f"bag {cfg['bag_path']} exists (-p overwrite:=true replaces "
+                                 'it)') from None
+        self._time = TimeBase(TimeMode.parse(cfg['time_mode']))
+        self._new_run_seen = False
         self._drain_quiet_ns = int(cfg['drain_quiet_s'] * 1e9)
         self._drain_timeout_ns = int(cfg['drain_timeout_s'] * 1e9)
         self._states_due: int | None = None  # TableStates of the run, once complete
@@ -162,12 +184,25 @@ class RecorderNode(Node):
         if len(data) % 4:  # from this process: unpadded; pad as the wire does (zeros to 4)
             data += bytes(-len(data) % 4)
         try:
-            self._writer.write(topic, stamp_ns(data), data)
+            self._writer.write(topic, self._log_time_ns(topic, data), data)
         except (OSError, BagError) as exc:
             self._fail(exc)
 
+    def _log_time_ns(self, topic: str, data: bytes) -> int:
+        """The message's log time in the bag's one time base (module docstring)."""
+        if self._time.simulated and topic in SIMULATED_STAMPS:
+            stamp = stamp_ns(data)
+            self._time.observe(stamp)
+            return stamp
+        return self._time.now_ns()
+
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
         found = find_run_state(array)
+        if (found is not None and found[0] is not RunState.COMPLETE and self._finalized
+                and not self._new_run_seen):
+            self._new_run_seen = True
+            self.get_logger().warning('a new run started after this bag was finalized: it is '
+                                      'not recorded here; start a recorder with a new bag_path')
         if found is not None and found[0] is RunState.COMPLETE and self._states_due is None:
             self._states_due = found[1] + 1
             self._last_arrival_ns = time.monotonic_ns()
@@ -236,7 +271,7 @@ class RecorderNode(Node):
                          KeyValue(key='bag_path', value=str(self._writer.path))] + [
             KeyValue(key=f'count:{topic}', value=str(n)) for topic, n in counts.items()]
         array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
+        array.header.stamp = self._time.now()
         self._status_pub.publish(array)
 
     def destroy_node(self) -> None:

@@ -17,8 +17,15 @@ Safety (the controller's share; the limits live in the driver's supervisor):
 - a malformed TableState, one with non-finite values, a step that is not after the last
   one, or a stamp going backwards is answered with null valves (when its step can be read);
 - every fault is logged (throttled) and reported on /diagnostics; the node keeps running.
-A state with step 0 after a later one starts a new run (the driver was restarted).
-The per-step messages travel as CDR bytes (hydrotest_ros.cdr).
+A state with step 0 after a later one starts a new run (the driver restarted, or the plant
+was armed again after a complete run).
+
+Readiness: on /hydrotest/controller_ready (latched) the controller says whether it answers
+states at once (reference from step 0 taken in, valve_command readers matched) and for how
+many steps; the plant (or a driver) starts a run only then. `ros2 param set` changes the
+bandwidth and the hold ramp: in lockstep from the next run on (determinism), in wall time
+at once. Stamps of /diagnostics: the newest state's stamp in lockstep (simulated time), the
+system clock in wall time. The per-step messages travel as CDR bytes (hydrotest_ros.cdr).
 """
 from __future__ import annotations
 
@@ -36,20 +43,24 @@ from hydrotest_controller.errors import LawInputError
 from hydrotest_controller.gains import Gains
 from hydrotest_controller.hold import HoldError, HoldTrajectory
 from hydrotest_controller.laws import ControlLaw
+from hydrotest_model.enums import TimeMode
 from hydrotest_model.envelope import envelope_violations
 from hydrotest_model.rig import resolve_rig
-from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
+from hydrotest_msgs.msg import ControllerReady, SetpointChunk, TableState, ValveCommand
 from hydrotest_ros import cdr
 from hydrotest_ros.conversions import setpoint_block
 from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
-from hydrotest_ros.parameters import Param, declare
+from hydrotest_ros.parameters import Param, accept_changes, declare
 from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher
+from hydrotest_ros.time_base import TIME_MODE_PARAM, TimeBase
 from hydrotest_ros.topics import (
     CHUNK_QOS,
     CONTROL_QOS,
+    CONTROLLER_READY,
     DIAGNOSTICS,
+    READY_QOS,
     SETPOINT_CHUNK,
     TABLE_STATE,
     VALVE_COMMAND,
@@ -61,18 +72,19 @@ ACTIVE, HOLD, STOPPED = (TableState.SUPERVISOR_ACTIVE, TableState.SUPERVISOR_HOL
 PARAMS = (
     Param('rig', 'nominal_l8', "the controller's own rig model: shipped name or rig file"),
     Param('case', 'II', 'control law of Table 1: I, II, III or IV (eqs. 7a-7d)'),
+    TIME_MODE_PARAM,
     Param('bandwidth_hz', 20.0, 'triple closed-loop error pole at w_c = 2 pi f [Hz]',
-          0.1, 500.0),
+          0.1, 500.0, read_only=False),
     Param('expected_subscribers', 1, 'valve_command readers (plant, recorder) to wait for '
           'before the first answer; states wait in order until then', 1, 64),
     Param('hold_brake_s', 0.02, 'hold: time to bring the reference acceleration and jerk to '
-          'zero before the ramp to rest [s]', 1e-3, 10.0),
+          'zero before the ramp to rest [s]', 1e-3, 10.0, read_only=False),
     Param('hold_min_duration_s', 0.2, 'shortest ramp to rest at home in a hold [s]',
-          0.01, 600.0),
+          0.01, 600.0, read_only=False),
     Param('hold_max_velocity', 0.5, 'peak speed of the ramp to rest [m/s] (rad/s for the '
-          'angles)', 1e-4, 10.0),
+          'angles)', 1e-4, 10.0, read_only=False),
     Param('hold_max_acceleration', 20.0, 'peak acceleration of the ramp to rest [m/s^2] '
-          '(rad/s^2 for the angles)', 1e-3, 1000.0),
+          '(rad/s^2 for the angles)', 1e-3, 1000.0, read_only=False),
 )
 
 
@@ -95,9 +107,14 @@ class ControllerNode(Node):
         super().__init__('hydrotest_controller')
         link = link or LocalLink()
         self.cfg = cfg = declare(self, PARAMS)
-        case = parse_case(cfg['case'])
-        gains = Gains.triple_pole(2.0 * np.pi * cfg['bandwidth_hz'])
-        self.law = ControlLaw(resolve_rig(cfg['rig']), case, gains)
+        time_mode = TimeMode.parse(cfg['time_mode'])
+        self._lockstep = time_mode is TimeMode.LOCKSTEP
+        self._time = TimeBase(time_mode)
+        self.law = ControlLaw(resolve_rig(cfg['rig']), parse_case(cfg['case']),
+                              Gains.triple_pole(2.0 * np.pi * cfg['bandwidth_hz']))
+        self._run_cfg = dict(cfg)        # what this run uses (lockstep: fixed at step 0)
+        self._changes_pending = False
+        self._announced: tuple | None = None
         self.n_act = n = self.law.n_actuators
         self._null = np.zeros(n)
         self._home = np.asarray(self.law.rig.x1_home, dtype=float)
@@ -115,11 +132,12 @@ class ControllerNode(Node):
         self._answered = self._rejected_states = self._rejected_chunks = 0
         self._faults = FaultLog(self.get_logger().error)
         self._last_fault_status = 0.0
-        # an answer is retried past a dead reader's lease (lockstep waits for it; in wall
-        # time the driver's watchdog covers the pause)
+        # lockstep: an answer is retried past a dead reader's lease (the plant waits for it);
+        # wall time: dropped and counted (the driver's watchdog covers a missing command)
         self._command_pub = GuardedPublisher(
             link.create_publisher(self, ValveCommand, VALVE_COMMAND, CONTROL_QOS), self._faults,
-            retry_s=LOCKSTEP_RETRY_S)
+            retry_s=LOCKSTEP_RETRY_S if self._lockstep else 0.0)
+        self._ready_pub = self.create_publisher(ControllerReady, CONTROLLER_READY, READY_QOS)
         self._diag_pub = GuardedPublisher(
             self.create_publisher(DiagnosticArray, DIAGNOSTICS, CONTROL_QOS), self._faults)
         self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CHUNK_QOS)
@@ -129,8 +147,28 @@ class ControllerNode(Node):
         self._readers_matched = False
         self._discovery = self.create_timer(0.01, self._check_readers, clock=steady)
         self.create_timer(1.0, self._publish_status, clock=steady)
-        self.get_logger().info(f'Case {case.name} on rig {self.law.rig.name} '
+        accept_changes(self, PARAMS, cfg, lambda _values: None, self._on_parameters)
+        self._announce_readiness()
+        self.get_logger().info(f'Case {self.law.case.name} on rig {self.law.rig.name} '
                                f'(l = {n}), w_c = 2 pi {cfg["bandwidth_hz"]} rad/s')
+
+    def _on_parameters(self, _changed: dict) -> None:
+        """New bandwidth or hold ramp: in wall time now, in lockstep from the next run on."""
+        self._changes_pending = True
+        if self._lockstep:
+            self.get_logger().info('the change takes effect when the next run starts (lockstep: '
+                                   'a run keeps the parameters it started with)')
+        else:
+            self._apply_changes()
+
+    def _apply_changes(self) -> None:
+        """Take the current parameter values for what follows (a rebuilt law if the
+        bandwidth changed)."""
+        if self.cfg['bandwidth_hz'] != self._run_cfg['bandwidth_hz']:
+            self.law = ControlLaw(self.law.rig, self.law.case,
+                                  Gains.triple_pole(2.0 * np.pi * self.cfg['bandwidth_hz']))
+        self._run_cfg = dict(self.cfg)
+        self._changes_pending = False
 
     def _warm_up(self) -> None:
         """Run the hot path once now (the compiled law loads in hundreds of ms the first time,
@@ -177,6 +215,27 @@ class ControllerNode(Node):
                 self._available += block.shape[0]
         while self._pending and self._ready(self._pending[0]['step']):
             self._answer(self._pending.popleft())
+        self._announce_readiness()
+
+    def _announce_readiness(self) -> None:
+        """Publish on controller_ready whenever readiness or the reference length changes."""
+        ready = self._ready(0)
+        total = 0 if self._reference is None else self._reference.shape[0]
+        waits = [] if ready else [what for what, missing in (
+            (f'{self.cfg["expected_subscribers"]} {VALVE_COMMAND} readers',
+             not self._readers_matched),
+            (f'the reference ({SETPOINT_CHUNK})', self._reference is None or not (
+                self._available or self._hold_from is not None))) if missing]
+        announcement = (ready, total, ', '.join(waits))
+        if announcement == self._announced:
+            return
+        self._announced = announcement
+        msg = ControllerReady(ready=ready, actuators=self.n_act, total_steps=total,
+                              control_case=self.law.case.name, waiting_for=announcement[2])
+        msg.header.stamp = self._time.now()
+        self._ready_pub.publish(msg)
+        if ready:
+            self.get_logger().info(f'ready: answering states, reference of {total} steps')
 
     def _chunk_block(self, chunk: SetpointChunk, start: int, total: int) -> np.ndarray:
         """The chunk as (count, 4, 6), or ValueError saying what is wrong with it."""
@@ -201,6 +260,7 @@ class ControllerNode(Node):
         self._readers_matched = True
         while self._pending and self._ready(self._pending[0]['step']):
             self._answer(self._pending.popleft())
+        self._announce_readiness()
 
     def _ready(self, step: int) -> bool:
         return self._readers_matched and self._reference is not None and (
@@ -220,6 +280,11 @@ class ControllerNode(Node):
             self.get_logger().warning(f'TableState step 0 after step {self._last_step}: the '
                                       f'driver restarted, new run')
             self._reset_run()
+            self._time.restart()
+        if step == 0 and self._changes_pending:
+            self._apply_changes()
+        if self._lockstep:
+            self._time.observe(stamp_ns)
         if step <= self._last_step or stamp_ns < self._last_stamp_ns:
             self._reject_state('order', step, stamp_ns, f'step {step} (stamp {stamp_ns} ns) is not '
                                f'after step {self._last_step} (stamp {self._last_stamp_ns} ns)')
@@ -273,7 +338,7 @@ class ControllerNode(Node):
             else:
                 start = np.stack([state['position'], state['velocity'],
                                   state['acceleration'], np.zeros(6)])
-            cfg = self.cfg
+            cfg = self._run_cfg
             hold = HoldTrajectory(start, self._home, cfg['hold_brake_s'],
                                   cfg['hold_max_velocity'], cfg['hold_max_acceleration'],
                                   cfg['hold_min_duration_s'])
@@ -308,7 +373,8 @@ class ControllerNode(Node):
         status = DiagnosticStatus(level=level, name=CONTROLLER_STATUS,
                                   hardware_id='hydrotest_controller',
                                   message=self._faults.last_text or ('hold' if holding else 'ok'))
-        pairs = {'case': self.law.case.name, 'answered': self._answered,
+        pairs = {'case': self.law.case.name, 'bandwidth_hz': self._run_cfg['bandwidth_hz'],
+                 'ready': self._ready(0), 'answered': self._answered,
                  'rejected_states': self._rejected_states,
                  'rejected_chunks': self._rejected_chunks, 'hold': holding,
                  'reference_steps': self._available, 'pending_states': len(self._pending),
@@ -317,7 +383,7 @@ class ControllerNode(Node):
                  'last_fault': self._faults.last_text}
         status.values = [KeyValue(key=k, value=str(v)) for k, v in pairs.items()]
         array = DiagnosticArray(status=[status])
-        array.header.stamp = self.get_clock().now().to_msg()
+        array.header.stamp = self._time.now()
         self._diag_pub.publish(array)
 
 

@@ -1,4 +1,4 @@
-"""Model choices of the plant (enums, never strings).
+"""Model choices of the plant, and how a run's time advances (enums, never strings).
 
 The offline studies run the nonlinear plant (1a), (2a), (4a) with friction; the
 controller tests run "plant = controller's model": linear or nonlinear mechanics
@@ -8,7 +8,7 @@ are the codes stored in the compiled kernel's parameter array
 """
 from __future__ import annotations
 
-from enum import IntEnum
+from enum import Enum, IntEnum
 from typing import NamedTuple
 
 
@@ -51,3 +51,25 @@ class PlantModels(NamedTuple):
 
 NONLINEAR_PLANT = PlantModels()
 """The default model choice: nonlinear (1a), (2a), dynamic valve (4a), friction on."""
+
+
+class TimeMode(Enum):
+    """How a run's time advances, and so where every node's stamps come from.
+
+    LOCKSTEP: simulated time. The plant publishes state k, waits for the command of step k
+    and integrates; every stamp (diagnostics included) is simulated time k dt from /clock.
+    WALL: the plant (or a real driver) integrates on a wall-clock timer and holds the newest
+    command; every stamp is wall-clock (system) time.
+    """
+
+    LOCKSTEP = 'lockstep'
+    WALL = 'wall'
+
+    @classmethod
+    def parse(cls, name: str) -> TimeMode:
+        """The mode of parameter `time_mode` (ValueError naming the allowed ones)."""
+        try:
+            return cls(name)
+        except ValueError:
+            raise ValueError(f'parameter time_mode: {name!r} is not one of '
+                             f'{[m.value for m in cls]}') from None

@@ -1,21 +1,14 @@
 """Plant node configuration: ROS parameters, validated into a frozen record (no rclpy here)."""
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 
 import numpy as np
 
+from hydrotest_model.enums import TimeMode
 from hydrotest_model.rig import Rig, resolve_rig
 from hydrotest_plant.errors import PlantConfigError
 from hydrotest_plant.supervisor import LIMITS, STALENESS, Limits
-
-
-class TimeMode(enum.Enum):
-    """How the plant advances: lockstep simulated time or a wall-clock timer."""
-
-    LOCKSTEP = 'lockstep'   # publish state k, wait for the command of step k, integrate
-    WALL = 'wall'           # integrate on a wall timer, hold the last command, watchdog
 
 
 @dataclass(frozen=True)
@@ -29,6 +22,7 @@ class PlantConfig:
     wall_rate_hz: float
     command_timeout_s: float
     expected_subscribers: int
+    wait_for_controller: bool
     clock_period_steps: int
     auto_arm: bool
     frame_id: str
@@ -51,10 +45,9 @@ def limit_values(values: dict) -> dict[str, tuple[float, str]]:
 def plant_config(values: dict) -> PlantConfig:
     """Validate the declared parameter values (see plant_node.PARAMS) into a PlantConfig."""
     try:
-        mode = TimeMode(values['time_mode'])
-    except ValueError:
-        raise PlantConfigError(f"parameter time_mode: {values['time_mode']!r} is not one of "
-                               f'{[m.value for m in TimeMode]}') from None
+        mode = TimeMode.parse(values['time_mode'])
+    except ValueError as exc:
+        raise PlantConfigError(str(exc)) from None
     if mode is TimeMode.WALL and abs(values['dt'] * values['wall_rate_hz'] - 1.0) > 1e-6:
         raise PlantConfigError(
             f"time_mode wall: dt {values['dt']:g} s is not the wall period 1/wall_rate_hz = "
@@ -74,6 +67,7 @@ def plant_config(values: dict) -> PlantConfig:
         rig=rig, dt=values['dt'], substeps=values['substeps'] or None, time_mode=mode,
         wall_rate_hz=values['wall_rate_hz'], command_timeout_s=values['command_timeout_s'],
         expected_subscribers=values['expected_subscribers'],
+        wait_for_controller=values['wait_for_controller'],
         clock_period_steps=values['clock_period_steps'], auto_arm=values['auto_arm'],
         frame_id=values['frame_id'], limits=limits,
         lockstep_command_timeout_s=values['lockstep_command_timeout_s'],

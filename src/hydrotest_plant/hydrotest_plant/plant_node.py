@@ -2,14 +2,20 @@
 
 Lockstep (simulated time, default): publish TableState/ActuatorState of step k,
 wait for the ValveCommand of step k, integrate one period with it held, repeat.
-The first state goes out only after the start-up barrier: armed, the expected
-number of table_state subscribers matched, and the test length known from the
-first SetpointChunk. At the last step the plant announces RunState.COMPLETE.
+The first state goes out only after the start-up barrier: armed, the test length known
+from the first SetpointChunk, a controller that has said it is ready for a reference of
+that length (/hydrotest/controller_ready, latched), and the expected number of
+table_state readers matched; while it waits, the plant logs what it waits for. At the last
+step the plant announces RunState.COMPLETE; arming again then starts a new run from the
+home pose at step 0, with the parameters as they are then (`ros2 param set` changes the
+supervisor limits and the watchdog: in lockstep between runs, in wall time at once).
 Wall time: after the barrier, state 0 waits for its command as in lockstep (a
 controller still taking in the reference must not trip the watchdog before the run
 begins); from that command on, integrate on a steady timer, hold the newest command, and
 null the valves when no command arrived for `command_timeout_s` (watchdog).
-Every state is checked by the supervisor (hydrotest_plant.supervisor) before it goes out;
+Stamps: simulated time k dt in lockstep (and /clock); in wall time the system clock (a
+state's stamp is the wall time of state 0 plus k dt, no /clock). Every state is checked by
+the supervisor (hydrotest_plant.supervisor) before it goes out;
 the valves stay at null until armed and after a stop. The per-step messages travel as
 CDR bytes written and read by hydrotest_ros.cdr (no rclpy message objects on the hot path).
 """
@@ -25,14 +31,22 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
+from hydrotest_model.enums import TimeMode
 from hydrotest_model.plant import Plant
-from hydrotest_msgs.msg import ActuatorState, SetpointChunk, TableState, ValveCommand
-from hydrotest_plant.config import TimeMode, plant_config
+from hydrotest_msgs.msg import (
+    ActuatorState,
+    ControllerReady,
+    SetpointChunk,
+    TableState,
+    ValveCommand,
+)
+from hydrotest_plant.config import limit_values, plant_config
 from hydrotest_plant.supervisor import (
     DEFAULT_LIMITS,
     LIMITS,
     STALENESS,
     Action,
+    Limits,
     Supervisor,
     SupervisorState,
     Trip,
@@ -42,17 +56,20 @@ from hydrotest_ros.conversions import setpoint_block, time_from_ns
 from hydrotest_ros.fault_log import FaultLog
 from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
-from hydrotest_ros.parameters import Param, declare
+from hydrotest_ros.parameters import Param, accept_changes, declare
 from hydrotest_ros.profiling import PhaseTimer
 from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher, ReaderCount
 from hydrotest_ros.run_status import RunState, run_status
+from hydrotest_ros.time_base import TIME_MODE_PARAM, TimeBase
 from hydrotest_ros.topics import (
     ACTUATOR_STATE,
     ARM_SERVICE,
     CHUNK_QOS,
     CLOCK,
     CONTROL_QOS,
+    CONTROLLER_READY,
     DIAGNOSTICS,
+    READY_QOS,
     SETPOINT_CHUNK,
     STOP_SERVICE,
     TABLE_STATE,
@@ -69,15 +86,18 @@ PARAMS = (
     Param('rig', 'nominal_l8', 'shipped rig name (nominal_l6, nominal_l8) or rig file path'),
     Param('dt', 1e-4, 'control period [s] (10 kHz)', 1e-6, 1e-2),
     Param('substeps', 0, 'RK4 sub-steps per period; 0: from the stiffest pole', 0, 1000),
-    Param('time_mode', 'lockstep', 'lockstep (simulated time) or wall (wall-clock timer)'),
+    TIME_MODE_PARAM,
     Param('wall_rate_hz', 1000.0, 'step rate in wall mode [Hz]', 1.0, 20000.0),
     Param('command_timeout_s', 0.01, 'wall mode watchdog (limit command_staleness): a command '
-          'older than this stops the rig, valves at null [s]', 1e-4, 10.0),
+          'older than this stops the rig, valves at null [s]', 1e-4, 10.0, read_only=False),
     Param('lockstep_command_timeout_s', 5.0, 'lockstep (and wall time\'s state 0): no command '
           'for the current step for this long (wall time) stops the rig and re-sends the '
           'state [s]', 0.1, 3600.0),
-    Param('expected_subscribers', 1, 'lockstep barrier: table_state subscribers to wait for',
-          1, 64),
+    Param('expected_subscribers', 1, 'start-up barrier: table_state readers to wait for '
+          '(the controller, and every reader that must see state 0: recorder, ...)', 1, 64),
+    Param('wait_for_controller', True, 'start-up barrier: wait until a controller has said '
+          'on /hydrotest/controller_ready that it is ready for this run (false: a stand-in '
+          'controller that does not announce itself)'),
     Param('clock_period_steps', 10, 'publish /clock every N steps (1 kHz at 10 kHz)', 1, 100000),
     Param('auto_arm', False, 'arm as soon as the graph is up (unattended simulation runs); '
           'false: nothing moves before the arm service is called'),
@@ -93,10 +113,10 @@ PARAMS = (
         () if i == STALENESS else
         (Param(f'limits.{spec.name}', DEFAULT_LIMITS[spec.name][0],
                f'supervisor: {spec.description} [{spec.unit}]; trips '
-               f'{"below" if spec.below else "above"}', 0.0, 1e12),)) + (
+               f'{"below" if spec.below else "above"}', 0.0, 1e12, read_only=False),)) + (
         Param(f'limits.{spec.name}_action', DEFAULT_LIMITS[spec.name][1].value,
               f'supervisor: action of limit {spec.name}: '
-              f'{", ".join(a.value for a in Action)}'),)),
+              f'{", ".join(a.value for a in Action)}', read_only=False),)),
 )
 
 
@@ -109,14 +129,22 @@ class PlantNode(Node):
     def __init__(self, link: LocalLink | None = None) -> None:
         super().__init__('hydrotest_plant')
         link = link or LocalLink()
-        self.cfg = plant_config(declare(self, PARAMS))
+        self._values = declare(self, PARAMS)
+        self.cfg = plant_config(self._values)
+        self._lockstep = self.cfg.time_mode is TimeMode.LOCKSTEP
+        self._time = TimeBase(self.cfg.time_mode)
         self.plant = Plant(self.cfg.rig, dt=self.cfg.dt, substeps=self.cfg.substeps)
-        self.supervisor = Supervisor(self.cfg.rig, self.cfg.limits, self.cfg.dt)
+        self._limits = self.cfg.limits                    # for the next run (lockstep)
+        self.supervisor = Supervisor(self.cfg.rig, self._limits, self.cfg.dt)
         self._warm_up()
         self.n_act = n = self.cfg.rig.n_actuators
         self._null = np.zeros(n)
         self._u = self._null
         self._dt_ns = round(self.cfg.dt * 1e9)
+        self._wall_start_ns = 0                           # wall time: stamp of state 0
+        self._run = 0                                     # runs started by this node
+        self._controller: ControllerReady | None = None   # its newest announcement
+        self._waiting_for = ''
         self._total_steps: int | None = None
         self._reference_position = np.full((0, 6), np.nan)  # x1d by step, for tracking
         self._reference_end = 0                           # steps 0 .. end - 1 received
@@ -140,7 +168,7 @@ class PlantNode(Node):
         self._command_in = cdr.Decoder(cdr.VALVE_COMMAND, {'command': n})
         # lockstep must not lose a sample (retry past a dead reader's lease); wall time
         # drops it and goes on (the watchdog covers what follows)
-        retry_s = LOCKSTEP_RETRY_S if self.cfg.time_mode is TimeMode.LOCKSTEP else 0.0
+        retry_s = LOCKSTEP_RETRY_S if self._lockstep else 0.0
         self._state_pub = GuardedPublisher(
             link.create_publisher(self, TableState, TABLE_STATE, CONTROL_QOS), self._faults,
             retry_s=retry_s)
@@ -155,6 +183,8 @@ class PlantNode(Node):
         link.create_subscription(self, ValveCommand, VALVE_COMMAND, self._on_command,
                                  CONTROL_QOS, raw=True)
         self.create_subscription(SetpointChunk, SETPOINT_CHUNK, self._on_chunk, CHUNK_QOS)
+        self.create_subscription(ControllerReady, CONTROLLER_READY, self._on_controller_ready,
+                                 READY_QOS)
         self.create_service(Trigger, ARM_SERVICE, self._on_arm)
         self.create_service(Trigger, STOP_SERVICE, self._on_stop)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -165,6 +195,7 @@ class PlantNode(Node):
                           self._check_command_stall, clock=steady)
         if self.cfg.auto_arm:
             self.supervisor.arm()
+        accept_changes(self, PARAMS, self._values, self._check_limits, self._change_limits)
         self.get_logger().info(
             f'rig {self.cfg.rig.name} (l = {n}), dt = {self.cfg.dt * 1e6:.0f} us, '
             f'{self.plant.substeps} RK4 sub-steps, {self.cfg.time_mode.value}, '
@@ -203,25 +234,105 @@ class PlantNode(Node):
         self._reference_position[start:start + count] = position
         self._reference_end = max(self._reference_end, start + count)
 
+    def _on_controller_ready(self, msg: ControllerReady) -> None:
+        self._controller = msg
+        self.get_logger().info(
+            f'controller (Case {msg.control_case}, l = {msg.actuators}): ' + (
+                f'ready for {msg.total_steps} steps' if msg.ready
+                else f'not ready: waiting for {msg.waiting_for}'))
+
+    def _barrier_waits(self, readers: int) -> list[str]:
+        """What the start-up barrier still waits for (empty: the run can start)."""
+        waits = []
+        if self.supervisor.state is SupervisorState.DISARMED:
+            waits.append(f'the arm service ({ARM_SERVICE})')
+        if not self._total_steps:
+            waits.append(f'the reference ({SETPOINT_CHUNK})')
+        controller = self._controller
+        if self.cfg.wait_for_controller:
+            if controller is None or not controller.ready:
+                waits.append(f'a ready controller ({CONTROLLER_READY})')
+            elif controller.actuators != self.n_act:
+                waits.append(f'a controller for {self.n_act} actuators (the ready one has '
+                             f'{controller.actuators})')
+            elif self._total_steps and controller.total_steps != self._total_steps:
+                waits.append(f'a controller ready for {self._total_steps} steps (it has '
+                             f'{controller.total_steps})')
+        if readers < self.cfg.expected_subscribers:
+            waits.append(f'{self.cfg.expected_subscribers} {TABLE_STATE} readers ({readers} '
+                         f'matched)')
+        return waits
+
     def _check_barrier(self) -> None:
-        subscribers = self._state_pub.get_subscription_count()
-        if not (self.supervisor.state is not SupervisorState.DISARMED and self._total_steps
-                and subscribers >= self.cfg.expected_subscribers):
+        readers = self._state_pub.get_subscription_count()
+        waiting_for = ', '.join(self._barrier_waits(readers))
+        if waiting_for != self._waiting_for:
+            self._waiting_for = waiting_for
+            if waiting_for:
+                self.get_logger().info(f'run {self._run + 1}: waiting for {waiting_for}')
+        if waiting_for:
             return
         self._barrier.cancel()
+        self._start_run(readers)
+
+    def _start_run(self, readers: int) -> None:
+        """The barrier passed: this run's parameters, timers, the first state."""
+        self._run += 1
+        self.supervisor.set_limits(self._limits)
         self._actuator_readers.refresh()
         self._state = RunState.RUNNING
         self._wakeup_latency = WakeupLatencyRequest(self.cfg.wakeup_latency_us)
         self._run_started = self._stats_wall = self._last_command_wall = time.monotonic()
         self._timer = PhaseTimer(STEP_PHASES)
         self._t = PhaseTimer.now()
-        self.get_logger().info(f'barrier passed ({subscribers} subscribers): running; '
-                               f'wake-up latency request {self._wakeup_latency.status}')
+        self._wall_start_ns = time.time_ns()
+        self.get_logger().info(f'run {self._run}: barrier passed ({readers} {TABLE_STATE} '
+                               f'readers): running; wake-up latency request '
+                               f'{self._wakeup_latency.status}')
         self._announce()
         self._publish_state()  # in wall time too: the first command starts the wall timer
 
+    def _new_run(self) -> str:
+        """Arm after a completed run: back to the home pose at step 0, through the barrier
+        again (a new Supervisor, the current limits)."""
+        self.plant.reset()
+        self.supervisor = Supervisor(self.cfg.rig, self._limits, self.cfg.dt)
+        self.supervisor.arm()
+        self._time.restart()
+        self._u = self._null
+        self._completion = {}
+        self._state = RunState.WAITING
+        self._saturated = self._rejected = 0
+        self._last_saturated = False
+        self._last_command_step = -1
+        if self._wall_timer is not None:
+            self.destroy_timer(self._wall_timer)
+            self._wall_timer = None
+        self._waiting_for = ''
+        self._stats_step = 0
+        self._barrier.reset()
+        self._announce()
+        return (f'armed: run {self._run + 1} starts from step 0 at home once the barrier '
+                'passes (a recorder that finalized the last run does not record it)')
+
+    def _check_limits(self, values: dict) -> None:
+        """ValueError unless `values` make valid supervisor limits."""
+        Limits.from_values(limit_values(values))
+
+    def _change_limits(self, _changed: dict) -> None:
+        """New limits (and watchdog): in lockstep from the next run on, in wall time now."""
+        self._limits = Limits.from_values(limit_values(self._values))
+        if not self._lockstep or self._state is not RunState.RUNNING:
+            self.supervisor.set_limits(self._limits)
+        else:
+            self.get_logger().info('new limits take effect when the next run starts '
+                                   '(lockstep: a run keeps the parameters it started with)')
+
     def _on_arm(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        response.message = self.supervisor.arm()
+        if self._state is RunState.COMPLETE:
+            response.message = self._new_run()
+        else:
+            response.message = self.supervisor.arm()
         response.success = True
         self._last_command_wall = time.monotonic()  # the watchdog counts from the arming
         self.get_logger().info(f'arm: {response.message}')
@@ -242,7 +353,7 @@ class PlantNode(Node):
         if self._state is not RunState.RUNNING:
             return
         self._t = self._timer.lap('wait_for_command', self._t)
-        lockstep = self.cfg.time_mode is TimeMode.LOCKSTEP
+        lockstep = self._lockstep
         step = self.plant.step_index
         try:
             msg = self._command_in.decode(data)
@@ -310,6 +421,10 @@ class PlantNode(Node):
         out = self.plant.outputs()
         step = out.step
         stamp_ns = step * self._dt_ns
+        if self._lockstep:
+            self._time.observe(stamp_ns)
+        else:
+            stamp_ns += self._wall_start_ns
         trips = self.supervisor.check(
             step, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
             self._reference_position[min(step, self._reference_position.shape[0] - 1)],
@@ -327,7 +442,7 @@ class PlantNode(Node):
                 stamp_ns, step=step, length=out.actuator_length,
                 velocity=out.actuator_velocity, pressure_a=out.p_A, pressure_b=out.p_B,
                 spool=out.x_v))
-        if step % self.cfg.clock_period_steps == 0:
+        if self._lockstep and step % self.cfg.clock_period_steps == 0:
             self._clock_pub.publish(ClockMsg(clock=time_from_ns(stamp_ns)))
         self._t = self._timer.lap('publish_sensors_clock', t)
 
@@ -375,7 +490,7 @@ class PlantNode(Node):
         """Publish the run status now (it also goes out with every periodic status, so a
         reader that missed this message still learns of the completion within a second)."""
         array = DiagnosticArray(status=[self._run_status()])
-        array.header.stamp = time_from_ns(self.plant.step_index * self._dt_ns)
+        array.header.stamp = self._time.now()
         self._diag_pub.publish(array)
 
     def _publish_status(self) -> None:
@@ -403,7 +518,8 @@ class PlantNode(Node):
                  'armed': not supervisor.valves_null,
                  'saturated_commands': self._saturated, 'rejected_commands': self._rejected,
                  'watchdog_trips': supervisor.trips['command_staleness'],
-                 'time_mode': self.cfg.time_mode.value,
+                 'time_mode': self.cfg.time_mode.value, 'run': self._run,
+                 'waiting_for': self._waiting_for,
                  'wakeup_latency': self._wakeup_latency.status,
                  # lag: how far the reference runs ahead of the plant, and how many steps
                  # ago the last good command was (0 in a clean lockstep run)
@@ -420,7 +536,7 @@ class PlantNode(Node):
         self._timer.reset()
         status.values = [KeyValue(key=k, value=str(v)) for k, v in pairs.items()]
         array = DiagnosticArray(status=[status, self._run_status()])
-        array.header.stamp = time_from_ns(self.plant.step_index * self._dt_ns)
+        array.header.stamp = self._time.now()
         self._diag_pub.publish(array)
 
 

@@ -191,7 +191,6 @@ class Supervisor:
     """
 
     def __init__(self, rig: Rig, limits: Limits, dt: float) -> None:
-        self.limits = limits
         self.dt = dt
         self.state = SupervisorState.DISARMED
         self.reason = 'not armed'
@@ -201,10 +200,16 @@ class Supervisor:
         self._lengths_mid = actuator_lengths(rig, rig.x1_home)
         self._stroke = np.ascontiguousarray(rig.stroke, dtype=float)
         self._below = np.array([spec.below for spec in LIMITS])
-        self._active = np.array([a is not Action.OFF for a in limits.actions])
+        self.set_limits(limits)
         self._beyond = np.zeros(len(LIMITS), dtype=bool)
         self._new = np.zeros(len(LIMITS), dtype=bool)
         self._saturated_steps = 0
+
+    def set_limits(self, limits: Limits) -> None:
+        """Check against `limits` from the next state on (a limit beyond its new threshold
+        trips then, unless it is beyond already)."""
+        self.limits = limits
+        self._active = np.array([a is not Action.OFF for a in limits.actions])
 
     @property
     def valves_null(self) -> bool:

@@ -97,6 +97,10 @@ SETPOINT_CHUNK = Layout('hydrotest_msgs/msg/SetpointChunk', (
     Field('total_steps', 'u8'), Field('last', 'bool'), _vector('position'),
     _vector('velocity'), _vector('acceleration'), _vector('jerk')))
 
+TABLE_STATE_STEP = Layout('hydrotest_msgs/msg/TableState', (Field('step', 'u8'),))
+"""The head of a TableState (stamp and step) for readers that need no more, whatever the
+rest of the message holds."""
+
 
 def _align(offset: int, size: int) -> int:
     """`offset` (from the end of the encapsulation header) rounded up to a multiple of size."""

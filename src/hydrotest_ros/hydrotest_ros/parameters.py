@@ -18,19 +18,28 @@ key or -p rule, the node and what is allowed:
   a node of the process.
 
 Sections for other nodes are left alone: one file may serve several processes.
+
+At run time (``ros2 param set``) a parameter declared with ``read_only=False`` takes a new
+value through :func:`accept_changes`, with the same checks as at start; every other one is
+read-only and says why in its description.
 """
 from __future__ import annotations
 
 import difflib
 import math
 import re
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
 from typing import Any
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -59,6 +68,7 @@ class Param:
 
     The unit is the first ``[...]`` of the description (``[1]``: dimensionless). A number
     parameter (int or float default) must give ``low <= default <= high``; others none.
+    ``read_only=False``: settable at run time (``ros2 param set``), see accept_changes.
     """
 
     name: str
@@ -123,7 +133,8 @@ class Param:
 
     def descriptor(self) -> ParameterDescriptor:
         """The rcl descriptor; numeric bounds become a range the parameter server enforces."""
-        desc = ParameterDescriptor(description=self.description, read_only=self.read_only)
+        desc = ParameterDescriptor(description=self.description + (
+            READ_ONLY_NOTE if self.read_only else SETTABLE_NOTE), read_only=self.read_only)
         if self.type is Parameter.Type.INTEGER:
             desc.integer_range = [IntegerRange(from_value=int(self.low), to_value=int(self.high),
                                                step=0)]
@@ -131,6 +142,49 @@ class Param:
             desc.floating_point_range = [FloatingPointRange(
                 from_value=float(self.low), to_value=float(self.high), step=0.0)]
         return desc
+
+
+READ_ONLY_NOTE = ' (read-only: fixed when the node starts; restart the node to change it)'
+SETTABLE_NOTE = (' (settable at run time with ros2 param set, checked as at start; in lockstep '
+                 'it takes effect when the next run starts)')
+
+
+def accept_changes(node: Node, params: tuple[Param, ...], values: dict[str, Any],
+                   validate: Callable[[dict[str, Any]], None],
+                   apply: Callable[[dict[str, Any]], None]) -> None:
+    """Let ``ros2 param set`` change the settable ``params`` of ``node`` at run time.
+
+    ``values`` (what declare() returned) is kept current. A change is taken only if every
+    value passes Param.check and ``validate(candidate)`` (all values, the new ones
+    included) raises no ValueError; then it is logged and ``apply(changes)`` is called. A
+    refused change leaves everything as it was and answers with the reason. rclpy itself
+    refuses read-only and undeclared parameters.
+    """
+    by_name = {p.name: p for p in params}
+
+    def on_set(changes: list[Parameter]) -> SetParametersResult:
+        candidate = dict(values)
+        try:
+            for change in changes:
+                spec = by_name.get(change.name)
+                if spec is None or spec.read_only:  # rclpy's own (parameter services)
+                    continue
+                spec.check(change.value, node.get_fully_qualified_name(),
+                           f'parameter {change.name} = {show(change.value)}')
+                candidate[change.name] = change.value
+            validate(candidate)
+        except ValueError as exc:
+            node.get_logger().warning(f'parameter change refused: {exc}')
+            return SetParametersResult(successful=False, reason=str(exc))
+        changed = {k: v for k, v in candidate.items() if values[k] != v}
+        for name, value in changed.items():
+            node.get_logger().info(f'parameter {name}: {show(values[name])} -> {show(value)}')
+        values.update(changed)
+        if changed:
+            apply(changed)
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
 
 
 _SOURCES: ContextVar[tuple[Source, ...] | None] = ContextVar('hydrotest_parameter_sources',

@@ -14,10 +14,12 @@ ACTUATOR_STATE = f'{NAMESPACE}/actuator_state'
 VALVE_COMMAND = f'{NAMESPACE}/valve_command'
 SETPOINT = f'{NAMESPACE}/setpoint'
 SETPOINT_CHUNK = f'{NAMESPACE}/setpoint_chunk'
+CONTROLLER_READY = f'{NAMESPACE}/controller_ready'
 ARM_SERVICE = f'{NAMESPACE}/arm'
 STOP_SERVICE = f'{NAMESPACE}/stop'
 CLOCK = '/clock'
 DIAGNOSTICS = '/diagnostics'
+PARAMETER_EVENTS = '/parameter_events'
 
 CONTROL_QUEUE_DEPTH = 1000
 """Depth hint of the control topics (ignored by KEEP_ALL; recorded in bag metadata)."""
@@ -40,17 +42,33 @@ CHUNK_QOS = QoSProfile(
 controller or plant restarted during a run gets the whole reference again. Volatile
 readers (the recorder) match it too and get the chunks published after they joined."""
 
+READY_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""QoS of controller_ready: latched, so that a plant or driver started later (or a second
+time) learns at once whether a controller is ready."""
+
 TOPIC_TYPES = {
     TABLE_STATE: 'hydrotest_msgs/msg/TableState',
     ACTUATOR_STATE: 'hydrotest_msgs/msg/ActuatorState',
     VALVE_COMMAND: 'hydrotest_msgs/msg/ValveCommand',
     SETPOINT: 'hydrotest_msgs/msg/Setpoint',
     SETPOINT_CHUNK: 'hydrotest_msgs/msg/SetpointChunk',
+    CONTROLLER_READY: 'hydrotest_msgs/msg/ControllerReady',
     CLOCK: 'rosgraph_msgs/msg/Clock',
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
+    PARAMETER_EVENTS: 'rcl_interfaces/msg/ParameterEvent',
 }
 """Every topic of the graph and its type. Each of these types starts with a stamp (a
-std_msgs/Header or a builtin_interfaces/Time), which is what the recorder logs by."""
+std_msgs/Header or a builtin_interfaces/Time). The recorder logs by it, except for
+/parameter_events, which rclpy stamps with the wall clock: that one is logged at the
+recorder's own time (hydrotest_ros.time_base)."""
+
+WALL_STAMPED_TOPICS = (PARAMETER_EVENTS,)
+"""Topics whose stamps come from rclpy's own clock, not from the run's time base."""
 
 CONTROL_TOPICS = (TABLE_STATE, ACTUATOR_STATE, VALVE_COMMAND, SETPOINT, SETPOINT_CHUNK)
 """The topics whose payloads are deterministic in lockstep (DESIGN.md section 4)."""

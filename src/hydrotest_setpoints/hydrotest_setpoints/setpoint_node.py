@@ -4,10 +4,14 @@ At start the whole reference is sampled on the control grid (t_k = k dt from the
 integer k). Once `expected_subscribers` readers of setpoint_chunk are matched, it
 goes out as SetpointChunk messages of `chunk_steps` samples (reliable, KEEP_ALL:
 nothing is dropped however far ahead it runs); that is what the controller uses.
-The per-step Setpoint stream (for recording and live plots) is paced by /clock:
-at clock time t the node publishes the Setpoints of every step up to
-t / dt + `lookahead_steps`. It stays off the control loop's critical path: no
-subscription to table_state, no message per step on the plant's hot topics.
+The per-step Setpoint stream (for recording and live plots) is paced by /clock in
+lockstep: at clock time t the node publishes the Setpoints of every step up to
+t / dt + `lookahead_steps`, stamped k dt; a clock that goes back starts the stream again
+(a new run). It stays off the control loop's critical path: no subscription to
+table_state, no message per step on the plant's hot topics. In wall time (no /clock) the
+newest TableState paces it instead, and every stamp is wall time: a chunk's the time it was
+published, Setpoint k's the stamp of state k (the newest state's stamp plus the steps
+between them times dt).
 The chunks are latched (transient local), so a controller or plant restarted during the
 run gets the whole reference again. Before anything is published the reference is
 checked against the rig's envelope (stroke, valve speed and reach: hydrotest_model.envelope);
@@ -17,6 +21,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -24,9 +29,10 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from hydrotest_model.enums import TimeMode
 from hydrotest_model.envelope import require_within_envelope
 from hydrotest_model.rig import resolve_rig
-from hydrotest_msgs.msg import Setpoint, SetpointChunk
+from hydrotest_msgs.msg import Setpoint, SetpointChunk, TableState
 from hydrotest_ros import cdr
 from hydrotest_ros.conversions import ns_from_time
 from hydrotest_ros.fault_log import FaultLog
@@ -34,7 +40,15 @@ from hydrotest_ros.local_link import LocalLink
 from hydrotest_ros.node_main import run_node
 from hydrotest_ros.parameters import Param, declare
 from hydrotest_ros.publishing import LOCKSTEP_RETRY_S, GuardedPublisher, ReaderCount
-from hydrotest_ros.topics import CHUNK_QOS, CLOCK, CONTROL_QOS, SETPOINT, SETPOINT_CHUNK
+from hydrotest_ros.time_base import TIME_MODE_PARAM
+from hydrotest_ros.topics import (
+    CHUNK_QOS,
+    CLOCK,
+    CONTROL_QOS,
+    SETPOINT,
+    SETPOINT_CHUNK,
+    TABLE_STATE,
+)
 from hydrotest_setpoints.signal_set import SHIPPED_SETS, load_signal_set, signal_set_path
 from hydrotest_setpoints.signals import sample
 
@@ -45,6 +59,7 @@ PARAMS = (
           'rig file'),
     Param('amplitude_scale', 0.0, "overrides the set's amplitude scale [1]; 0: the file's",
           0.0, 100.0),
+    TIME_MODE_PARAM,
     Param('dt', 1e-4, 'control period [s]; must equal the plant dt', 1e-6, 1e-2),
     Param('settle_s', 0.1, 'time appended after the signal ends (table at rest) [s]', 0.0, 60.0),
     Param('duration_s', 0.0, 'test length [s]; 0: the signal plus settle_s (a shorter one '
@@ -102,9 +117,13 @@ class SetpointNode(Node):
             retry_s=LOCKSTEP_RETRY_S)
         self._setpoint_out = cdr.Encoder(cdr.SETPOINT, {})
         self._setpoint_readers = ReaderCount(self._setpoint_pub)
-        self._next_setpoint = 0
-        if self.cfg['publish_setpoint']:
+        self._next_setpoint = self._paced_step = 0
+        self._lockstep = TimeMode.parse(self.cfg['time_mode']) is TimeMode.LOCKSTEP
+        if self.cfg['publish_setpoint'] and self._lockstep:
             link.create_subscription(self, ClockMsg, CLOCK, self._on_clock, 10)
+        elif self.cfg['publish_setpoint']:
+            link.create_subscription(self, TableState, TABLE_STATE, self._on_state,
+                                     CONTROL_QOS, raw=True)
         self._wait = self.create_timer(0.01, self._publish_chunks,
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'{self.samples.shape[0]} steps of {self.cfg["signal_set"]}/'
@@ -126,20 +145,37 @@ class SetpointNode(Node):
         quantities = dict(zip(('position', 'velocity', 'acceleration', 'jerk'),
                               (block[:, q, :].ravel() for q in range(4)), strict=True))
         encoder = cdr.Encoder(cdr.SETPOINT_CHUNK, {name: 6 * count for name in quantities})
-        return encoder.encode(start * self._dt_ns, start_step=start, dt=self.cfg['dt'],
+        stamp_ns = start * self._dt_ns if self._lockstep else time.time_ns()
+        return encoder.encode(stamp_ns, start_step=start, dt=self.cfg['dt'],
                               count=count, total_steps=total, last=start + count >= total,
                               **quantities)
 
     def _on_clock(self, clock: ClockMsg) -> None:
-        now_step = ns_from_time(clock.clock) // self._dt_ns
+        self._publish_setpoints(ns_from_time(clock.clock) // self._dt_ns, 0)
+
+    def _on_state(self, data: bytes) -> None:
+        """Wall time: pace by the newest TableState (a malformed one paces nothing)."""
+        try:
+            head = cdr.decode(cdr.TABLE_STATE_STEP, data)
+        except cdr.MessageError:
+            return
+        step = head['step']
+        self._publish_setpoints(step, head.stamp_ns - step * self._dt_ns)
+
+    def _publish_setpoints(self, now_step: int, origin_ns: int) -> None:
+        """The Setpoints of every step up to now_step + lookahead_steps not yet published,
+        Setpoint k stamped origin_ns + k dt. A step before the last one paced: a new run."""
+        if now_step < self._paced_step:
+            self._next_setpoint = 0
+        self._paced_step = now_step
         last = min(now_step + self.cfg['lookahead_steps'], self.samples.shape[0] - 1)
         encode = self._setpoint_out.encode
         first = self._next_setpoint if self._setpoint_readers() else last + 1  # none: skip
         for k in range(first, last + 1):
             position, velocity, acceleration, jerk = self.samples[k]
-            self._setpoint_pub.publish(encode(k * self._dt_ns, step=k, position=position,
-                                              velocity=velocity, acceleration=acceleration,
-                                              jerk=jerk))
+            self._setpoint_pub.publish(encode(origin_ns + k * self._dt_ns, step=k,
+                                              position=position, velocity=velocity,
+                                              acceleration=acceleration, jerk=jerk))
         self._next_setpoint = max(self._next_setpoint, last + 1)
 
 
