@@ -62,9 +62,9 @@ class Processes:
 
     def start(self, *cmd: str | os.PathLike, **kwargs) -> subprocess.Popen:
         """Start a command in the test graph's environment (stdout/stderr captured as text)."""
+        streams = {'stdout': subprocess.PIPE, 'stderr': subprocess.PIPE, **kwargs}
         proc = subprocess.Popen([str(c) for c in cmd], env=self.env, text=True,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                stdin=subprocess.DEVNULL, **kwargs)
+                                stdin=subprocess.DEVNULL, **streams)
         self._procs.append(proc)
         return proc
 

@@ -82,9 +82,11 @@ class PlayerNode(Node):
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _play(self) -> None:
-        if self._wait_for and max(p.get_subscription_count()
-                                  for p in self._replay_publishers.values()) < self._wait_for:
-            return
+        if self._wait_for:  # once, before the first message: a reader may leave later
+            if max(p.get_subscription_count()
+                   for p in self._replay_publishers.values()) < self._wait_for:
+                return
+            self._wait_for = 0
         if self._publish_clock is None:  # decided once, after discovery had a moment
             self._publish_clock = self.count_publishers(CLOCK) <= 1
         deadline = time.monotonic() + 0.005  # yield to the executor every few ms

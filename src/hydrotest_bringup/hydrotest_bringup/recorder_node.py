@@ -128,7 +128,7 @@ class RecorderNode(Node):
             raise BagExistsError(f"bag {cfg['bag_path']} exists (-p overwrite:=true replaces "
                                  'it)') from None
         self._time = TimeBase(TimeMode.parse(cfg['time_mode']))
-        self._new_run_seen = False
+        self._run_seen = self._new_run_seen = False
         self._drain_quiet_ns = int(cfg['drain_quiet_s'] * 1e9)
         self._drain_timeout_ns = int(cfg['drain_timeout_s'] * 1e9)
         self._states_due: int | None = None  # TableStates of the run, once complete
@@ -198,12 +198,18 @@ class RecorderNode(Node):
 
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
         found = find_run_state(array)
-        if (found is not None and found[0] is not RunState.COMPLETE and self._finalized
-                and not self._new_run_seen):
-            self._new_run_seen = True
-            self.get_logger().warning('a new run started after this bag was finalized: it is '
-                                      'not recorded here; start a recorder with a new bag_path')
-        if found is not None and found[0] is RunState.COMPLETE and self._states_due is None:
+        if found is None:
+            return
+        if found[0] is not RunState.COMPLETE:
+            self._run_seen = True
+            if self._finalized and not self._new_run_seen:
+                self._new_run_seen = True
+                self.get_logger().warning('a new run started after this bag was finalized: it '
+                                          'is not recorded here; start a recorder with a new '
+                                          'bag_path')
+        # a completion counts only for a run this recorder saw (one started between two
+        # runs waits for the next)
+        if found[0] is RunState.COMPLETE and self._run_seen and self._states_due is None:
             self._states_due = found[1] + 1
             self._last_arrival_ns = time.monotonic_ns()
             self.get_logger().info(f'run complete at step {found[1]}: draining')

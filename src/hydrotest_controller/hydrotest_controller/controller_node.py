@@ -233,9 +233,9 @@ class ControllerNode(Node):
         msg = ControllerReady(ready=ready, actuators=self.n_act, total_steps=total,
                               control_case=self.law.case.name, waiting_for=announcement[2])
         msg.header.stamp = self._time.now()
-        self._ready_pub.publish(msg)
         if ready:
             self.get_logger().info(f'ready: answering states, reference of {total} steps')
+        self._ready_pub.publish(msg)
 
     def _chunk_block(self, chunk: SetpointChunk, start: int, total: int) -> np.ndarray:
         """The chunk as (count, 4, 6), or ValueError saying what is wrong with it."""

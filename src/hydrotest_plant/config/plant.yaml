@@ -7,8 +7,10 @@ hydrotest_plant:
     substeps: 0                  # 0: from the stiffest pole (hydrotest_model.integration)
     time_mode: lockstep          # lockstep | wall
     wall_rate_hz: 1000.0         # Hz, wall mode across processes
-    command_timeout_s: 0.01      # s, wall-mode watchdog
-    expected_subscribers: 1      # lockstep barrier: controller (+ recorder, + setpoints)
+    expected_subscribers: 1      # barrier: table_state readers (controller, + recorder, ...)
+    wait_for_controller: true    # barrier: a controller ready on /hydrotest/controller_ready
+    command_timeout_s: 0.01      # s, wall-mode watchdog (settable: ros2 param set)
+    lockstep_command_timeout_s: 5.0  # s, no command for the current step: stop, re-send
     clock_period_steps: 10       # /clock at 1 kHz of simulated time
     auto_arm: false               # true: armed once the graph is up; false: call /hydrotest/arm
     valve_bandwidth_hz: 0.0      # Hz, 0: rig file
@@ -18,6 +20,7 @@ hydrotest_plant:
     # Supervisor limits (hydrotest_plant.supervisor): threshold in the unit shown and the
     # action when it is crossed: off | warn | hold (freeze the test, ramp to rest) | stop
     # (valves at null until re-armed). The command-staleness threshold is command_timeout_s.
+    # Settable at run time (ros2 param set): in lockstep from the next run on.
     limits:
       stroke_margin: 0.01                # m, remaining stroke to an end stop (trips below)
       stroke_margin_action: stop

@@ -484,7 +484,7 @@ class PlantNode(Node):
     def _run_status(self) -> DiagnosticStatus:
         """The run status: state, last step and, once complete, the run's own figures."""
         return run_status(self._state, (self._total_steps or 0) - 1, 'hydrotest_plant',
-                          **self._completion)
+                          run=self._run, **self._completion)
 
     def _announce(self) -> None:
         """Publish the run status now (it also goes out with every periodic status, so a

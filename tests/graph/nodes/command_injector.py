@@ -1,8 +1,9 @@
 """Test node: play the controller to a live plant in lockstep and inject bad valve commands.
 
 Usage: command_injector.py SPEC_JSON, SPEC = {"total_steps": N, "faults": {"k": FAULT}}.
-Publishes one SetpointChunk (steps 0..N-1, the table at rest at home: the plant needs
-total_steps to pass its start-up barrier) and two malformed ones the plant must reject
+Says it is ready on /hydrotest/controller_ready, as a controller does, and publishes one
+SetpointChunk (steps 0..N-1, the table at rest at home: the plant needs total_steps and a
+ready controller to pass its start-up barrier) and two malformed ones the plant must reject
 (BAD_CHUNKS), then answers every TableState of step k:
 
 - no fault at k: the good command good_command(k) (0.2..1 V, different per valve and step,
@@ -37,13 +38,15 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import ExternalShutdownException
 
 from hydrotest_model.rig import resolve_rig
-from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
+from hydrotest_msgs.msg import ControllerReady, SetpointChunk, TableState, ValveCommand
 from hydrotest_ros import cdr
 from hydrotest_ros.run_status import RunState, find_run_state
 from hydrotest_ros.topics import (
     CHUNK_QOS,
     CONTROL_QOS,
+    CONTROLLER_READY,
     DIAGNOSTICS,
+    READY_QOS,
     SETPOINT_CHUNK,
     TABLE_STATE,
     VALVE_COMMAND,
@@ -84,6 +87,8 @@ def main() -> None:
     node = rclpy.create_node('test_command_injector')
     chunk_pub = node.create_publisher(SetpointChunk, SETPOINT_CHUNK, CHUNK_QOS)
     command_pub = node.create_publisher(ValveCommand, VALVE_COMMAND, CONTROL_QOS)
+    node.create_publisher(ControllerReady, CONTROLLER_READY, READY_QOS).publish(
+        ControllerReady(ready=True, actuators=n, total_steps=total, control_case='injector'))
     encoders = {m: cdr.Encoder(cdr.VALVE_COMMAND, {'command': m}, 'R') for m in (n, n - 1)}
     inbox: list[dict] = []
     statuses: list[dict] = []

@@ -1,0 +1,162 @@
+"""A test from separate terminals with the real `ros2` command line (issue 12, item 3).
+
+The README's workflow, as a user on a Jazzy install runs it: `ros2 run` per node, the arm
+service called before the controller is up (a cold controller takes seconds to start), an
+extra reader on table_state that must not open the start-up barrier, `ros2 param set` of
+a settable and of a read-only parameter, and a second run started by arming again, with a
+second recorder. Uses ../shared/ros2-jazzy-cli (installed by `make test` where the kit
+exists; skipped where it does not).
+"""
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from hydrotest_bringup.bag.history import read_history
+from hydrotest_bringup.grading import Grade
+from hydrotest_bringup.reporting import grade_history
+
+pytestmark = pytest.mark.graph
+
+ROOT = Path(__file__).resolve().parents[2]
+CLI_SETUP = ROOT / 'build' / 'ros2-jazzy-cli' / 'local_setup.bash'
+STEPS = 2000  # 0.2 s at 10 kHz
+LOG_TIME = re.compile(r'\[(\d+\.\d+)\] \[(\w+)\]: (.*)')
+
+
+def ros2_command(*args: str) -> list[str]:
+    """`ros2 ARGS` in the test's environment plus the CLI kit (bash: colcon's setup)."""
+    return ['bash', '-c', f'set +u; source {CLI_SETUP} && exec ros2 "$@"', 'ros2', *args]
+
+
+class Terminal:
+    """One `ros2 ...` process in a process group of its own, as in a terminal of its own,
+    its output collected line by line (stdout and stderr). `ros2 run` does not forward
+    SIGINT to the node: Ctrl-C in a terminal reaches both through the group (`stop`)."""
+
+    def __init__(self, processes, *args: str) -> None:
+        self.proc = processes.start(*ros2_command(*args), stderr=subprocess.STDOUT,
+                                    start_new_session=True)
+        processes.terminals.append(self)
+        self.lines: list[str] = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            self.lines.append(line.rstrip('\n'))
+
+    def wait_for(self, pattern: str, timeout_s: float = 120.0, count: int = 1) -> list[str]:
+        """The first `count` lines matching `pattern`; AssertionError after the deadline."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            found = [line for line in list(self.lines) if re.search(pattern, line)]
+            if len(found) >= count:
+                return found[:count]
+            if self.proc.poll() is not None and not self._reader.is_alive():
+                break
+            time.sleep(0.05)
+        raise AssertionError(f'no {count} x {pattern!r} within {timeout_s} s:\n'
+                             + '\n'.join(self.lines[-40:]))
+
+    def stop(self) -> None:
+        """Ctrl-C: SIGINT to the whole group."""
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGINT)
+
+    def log_time(self, pattern: str, count: int = 1) -> float:
+        """The ROS log time [s] of the count-th line matching `pattern`."""
+        return float(LOG_TIME.search(self.wait_for(pattern, count=count)[-1]).group(1))
+
+
+def ros2(env: dict, *args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess:
+    """Run one `ros2` command to its end."""
+    return subprocess.run(ros2_command(*args), env=env, capture_output=True, text=True,
+                          timeout=timeout_s)
+
+
+def parameter_changes(bag: Path) -> list[tuple[str, str, float]]:
+    """(node, parameter, new float value) of every recorded change of a double parameter."""
+    with AnyReader([bag]) as reader:
+        wanted = [c for c in reader.connections if c.topic == '/parameter_events']
+        events = [reader.deserialize(raw, c.msgtype)
+                  for c, _, raw in reader.messages(connections=wanted)]
+    return [(e.node, p.name, p.value.double_value) for e in events for p in e.changed_parameters]
+
+
+def graded(bag: Path) -> tuple[Grade, Grade]:
+    grades = grade_history(read_history(bag))
+    return grades.tracking_grade, grades.decoupling_grade
+
+
+@pytest.fixture
+def cli(processes):
+    """The test's processes; the ros2cli daemon of its domain stopped afterwards."""
+    if not CLI_SETUP.is_file():
+        pytest.skip('ros2 CLI kit not installed (../shared/ros2-jazzy-cli absent)')
+    processes.terminals = []
+    yield processes
+    for terminal in processes.terminals:
+        terminal.stop()
+    ros2(processes.env, 'daemon', 'stop')
+
+
+def test_arm_before_the_controller_is_up_then_a_second_run(cli, tmp_path):
+    processes, env = cli, cli.env
+    first, second = tmp_path / 'first', tmp_path / 'second'
+    recorder = Terminal(processes, 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
+                        '-p', f'bag_path:={first}')
+    plant = Terminal(processes, 'run', 'hydrotest_plant', 'plant', '--ros-args',
+                     '-p', 'expected_subscribers:=2')   # controller + recorder
+    Terminal(processes, 'run', 'hydrotest_setpoints', 'setpoints', '--ros-args',
+             '-p', 'duration_s:=0.2', '-p', 'expected_subscribers:=3')
+    # a reader of table_state that is not the control side (it used to open the barrier)
+    Terminal(processes, 'topic', 'echo', '--once', '--qos-reliability', 'best_effort',
+             '/hydrotest/table_state', 'hydrotest_msgs/msg/TableState')
+    plant.wait_for(r'waiting for .*a ready controller')
+    recorder.wait_for(r'recording \d+ topics')
+    armed = ros2(env, 'service', 'call', '/hydrotest/arm', 'std_srvs/srv/Trigger')
+    assert armed.returncode == 0 and 'success=True' in armed.stdout, armed.stdout + armed.stderr
+    controller = Terminal(processes, 'run', 'hydrotest_controller', 'controller', '--ros-args',
+                          '-p', 'expected_subscribers:=2')
+    plant.wait_for(r'run complete: 2000 steps')
+    recorder.wait_for(r'bag finalized')
+    # the plant started only once the controller had said it was ready
+    assert plant.log_time(r'run 1: barrier passed') > controller.log_time(r'ready: answering')
+    assert plant.log_time(r'run 1: barrier passed') > plant.log_time(r'ready for 2000 steps')
+    assert graded(first) == (Grade.EXCELLENT, Grade.EXCELLENT)
+
+    # between runs: a settable parameter changes (and is recorded), a read-only one does not
+    recorder_2 = Terminal(processes, 'run', 'hydrotest_bringup', 'recorder', '--ros-args', '-p',
+                          f'bag_path:={second}', '-r', '__node:=hydrotest_recorder_2')
+    recorder_2.wait_for(r'recording \d+ topics')
+    changed = ros2(env, 'param', 'set', '--no-daemon', '/hydrotest_plant',
+                   'limits.translation', '0.05')
+    assert 'Set parameter successful' in changed.stdout, changed.stdout + changed.stderr
+    plant.wait_for(r'parameter limits\.translation: 0\.08 -> 0\.05')
+    refused = ros2(env, 'param', 'set', '--no-daemon', '/hydrotest_plant', 'dt', '0.001')
+    assert 'read-only' in refused.stdout + refused.stderr
+    described = ros2(env, 'param', 'describe', '--no-daemon', '/hydrotest_plant', 'dt')
+    assert 'restart the node to change it' in described.stdout, described.stdout
+    out_of_range = ros2(env, 'param', 'set', '--no-daemon', '/hydrotest_controller',
+                        'bandwidth_hz', '1000.0')
+    assert 'Set parameter successful' not in out_of_range.stdout
+
+    again = ros2(env, 'service', 'call', '/hydrotest/arm', 'std_srvs/srv/Trigger')
+    assert 'run 2 starts from step 0' in again.stdout, again.stdout + again.stderr
+    plant.wait_for(r'run complete: 2000 steps', count=2)
+    recorder.wait_for(r'a new run started after this bag was finalized')
+    controller.wait_for(r'TableState step 0 after step 1999: .* new run')
+    recorder_2.wait_for(r'bag finalized')
+    assert parameter_changes(second) == [('/hydrotest_plant', 'limits.translation', 0.05)]
+    bag = read_history(second)
+    assert bag.steps.tolist() == list(range(STEPS))
+    assert graded(second) == (Grade.EXCELLENT, Grade.EXCELLENT)
