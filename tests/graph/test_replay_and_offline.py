@@ -21,11 +21,19 @@ REFERENCE_BAG = Path(__file__).resolve().parents[2] / 'bags' / 'reference'
 TOLERANCE = 1e-9  # relative to each signal's peak: same kernels, same order of operations
 
 
+def peak_scale(values: np.ndarray) -> np.ndarray:
+    """Per column, the peak |value|, but at least 1e-6 of the largest column's: a DOF at
+    rest (1e-10 rad of numerical noise) is compared at the resolution of the excited ones,
+    not at its own rounding (which the CPU's vector width may change)."""
+    peaks = np.max(np.abs(values), axis=0)
+    return np.maximum(peaks, 1e-6 * np.max(peaks) + 1e-300)
+
+
 def _assert_same_trajectory(got, want) -> None:
     np.testing.assert_array_equal(got.steps, want.steps)
     for name in ('z1', 'z2', 'z3', 'pressure'):
         a, b = getattr(got, name), getattr(want, name)
-        scale = np.maximum(np.max(np.abs(b), axis=0), 1e-12)
+        scale = peak_scale(b)
         assert np.max(np.abs(a - b) / scale) < TOLERANCE, name
 
 
@@ -44,7 +52,9 @@ def test_reference_bag_replays_into_live_controller_and_plant(processes, tmp_pat
     processes.stop_all()
     replayed, original = read_history(bag), read_history(REFERENCE_BAG)
     _assert_same_trajectory(replayed, original)
-    np.testing.assert_array_equal(replayed.command, original.command)
+    # the same law on the same states; only the last bits may differ with the CPU
+    np.testing.assert_array_less(np.abs(replayed.command - original.command) /
+                                 peak_scale(original.command), TOLERANCE)
 
 
 def test_offline_loop_and_graph_give_the_same_trajectory():
@@ -57,6 +67,6 @@ def test_offline_loop_and_graph_give_the_same_trajectory():
     for name, ours in (('z1', offline.z1), ('z2', offline.z2), ('z3', offline.z3),
                        ('pressure', offline.p)):
         theirs = getattr(graph, name)
-        scale = np.maximum(np.max(np.abs(theirs), axis=0), 1e-12)
+        scale = peak_scale(theirs)
         assert np.max(np.abs(ours - theirs) / scale) < TOLERANCE, name
     np.testing.assert_allclose(offline.u, graph.command, rtol=0, atol=1e-9)

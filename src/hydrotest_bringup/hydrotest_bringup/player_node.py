@@ -3,7 +3,9 @@
 mode 'all': every recorded control topic is republished unchanged (raw CDR) in
 log-time order at `rate` x the recorded speed (0: as fast as possible), with
 /clock regenerated from the log times, but only if no other node publishes
-/clock (one clock owner per graph: a running plant owns it).
+/clock (one clock owner per graph: a running plant owns it). Once every message is out
+and acknowledged by the readers (at most ACK_TIMEOUT_S), the player ends, like
+`ros2 bag play`.
 mode 'setpoints': only the recorded reference, by step, so that a recorded test
 drives a live controller and plant: the player process then also hosts a setpoint
 node (same parameters, same chunking, Setpoints paced by /clock) whose source is
@@ -17,6 +19,7 @@ import time
 from pathlib import Path
 
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
@@ -39,6 +42,10 @@ PARAMS = (
     Param('wait_for_subscribers', 0, 'mode all: start once a replayed topic has this many '
           'subscribers (a volatile late joiner misses what was sent before it matched)', 0, 64),
 )
+
+
+ACK_TIMEOUT_S = 5.0
+"""How long the player waits, after its last message, for the readers to acknowledge [s]."""
 
 
 class PlayMode(enum.Enum):
@@ -98,7 +105,12 @@ class PlayerNode(Node):
                 return
         self._timer.cancel()
         self._reader.close()
-        self.get_logger().info(f'replayed {self._count} messages')
+        unacknowledged = [topic for topic, publisher in self._replay_publishers.items()
+                          if not publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))]
+        self.get_logger().info(f'replayed {self._count} messages' + (
+            f'; not acknowledged by every reader within {ACK_TIMEOUT_S} s: '
+            f'{", ".join(unacknowledged)}' if unacknowledged else ''))
+        self.context.try_shutdown()  # done: the node ends (exit code 0)
 
     def _pace(self, log_ns: int) -> None:
         if self._start_log is None:

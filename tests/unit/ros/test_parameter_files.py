@@ -24,6 +24,7 @@ from hydrotest_ros.parameters import (
     Param,
     ParameterError,
     ParameterValueError,
+    accept_changes,
     check_overrides,
     checked_against,
     declare,
@@ -429,3 +430,53 @@ def test_shipped_parameter_files_fit_their_nodes(path):
         assert source.name in params[node], source.where
         params[node][source.name].check(source.value, node, source.where)
     assert yaml.safe_load(path.read_text())  # plain YAML too
+
+
+# -- run-time changes (ros2 param set): accept_changes ---------------------------------------
+
+SETTABLE = (Param('limit', 1.0, 'a threshold [m]', 0.0, 10.0, read_only=False),
+            Param('action', 'stop', 'what the threshold does', read_only=False),
+            Param('rig', 'nominal_l8', 'fixed at start'))
+
+
+def _settable_node(context) -> tuple[Node, dict, list[dict]]:
+    node = _node(context([]))
+    values = declare(node, SETTABLE)
+    applied: list[dict] = []
+
+    def validate(candidate: dict) -> None:
+        if candidate['action'] not in ('stop', 'hold'):
+            raise ValueError(f"action {candidate['action']!r} is not one of stop, hold")
+
+    accept_changes(node, SETTABLE, values, validate, applied.append)
+    return node, values, applied
+
+
+def test_a_settable_parameter_takes_a_valid_value_and_reports_it(context):
+    node, values, applied = _settable_node(context)
+    result = node.set_parameters([Parameter('limit', value=2.5)])[0]
+    assert result.successful
+    assert values['limit'] == 2.5 == node.get_parameter('limit').value
+    assert applied == [{'limit': 2.5}]
+
+
+@pytest.mark.parametrize('change, reason', [
+    (Parameter('action', value='explode'), r"action 'explode' is not one of stop, hold"),
+    (Parameter('limit', value=20.0), r'out of range|not within'),
+    (Parameter('limit', value=2), r'wrong type|type'),
+    (Parameter('rig', value='other'), r'read-only'),
+])
+def test_a_refused_change_leaves_everything_as_it_was(context, change, reason):
+    node, values, applied = _settable_node(context)
+    before = dict(values)
+    result = node.set_parameters([change])[0]
+    assert not result.successful and re.search(reason, result.reason), result.reason
+    assert values == before and applied == []
+    assert node.get_parameter(change.name).value == before[change.name]
+
+
+def test_descriptions_say_whether_a_parameter_is_settable(context):
+    node, _, _ = _settable_node(context)
+    limit, rig = node.describe_parameters(['limit', 'rig'])
+    assert 'settable at run time' in limit.description and not limit.read_only
+    assert 'read-only: fixed when the node starts' in rig.description and rig.read_only
