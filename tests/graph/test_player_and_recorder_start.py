@@ -1,7 +1,6 @@
 """The player's and the recorder's start-up as a user meets it from a terminal (issue 12)."""
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import pytest
