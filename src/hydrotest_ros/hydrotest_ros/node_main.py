@@ -31,7 +31,8 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
     (whatever the constructor raises on the shut-down context). SIGINT does not raise
     KeyboardInterrupt inside whatever callback runs (a recorder half-way through writing a
     message): rclpy's handler shuts the context down and the spin loop ends after the
-    callback.
+    callback; what a callback raises because the context went away under it (a publish or
+    a reader count on the shut-down context) ends the node normally too.
     A configuration error ends it with exit code 2 and a one-line message on stderr,
     before the node spins: a malformed params file or -p rule (before rclpy.init); an
     unknown key of the node's own or a value of the wrong type or out of range (when the
@@ -69,7 +70,12 @@ def run_node(make_node: Callable[[], Node | list[Node]], args: list[str] | None 
         for node in nodes:
             executor.add_node(node)
         while rclpy.ok():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            try:
+                executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            except Exception:
+                if rclpy.ok():
+                    raise
+                break  # SIGINT inside a callback (a DDS call on the shut-down context)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

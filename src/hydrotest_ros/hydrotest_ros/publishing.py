@@ -9,13 +9,15 @@ publish data"). Uncaught, that ends the publishing node: one crash takes down th
 The guard catches it. With `retry_s` > 0 (lockstep: the sample must not be lost) it tries
 again until the sample is taken or `retry_s` has passed, which outlasts the lease of a dead
 reader; otherwise (wall time, status topics) the sample is dropped. Either way the failure
-is logged (hydrotest_ros.fault_log) and counted, and the node keeps running.
+is logged (hydrotest_ros.fault_log) and counted, and the node keeps running. Once the node
+is shut down (SIGINT) nothing is retried: the node is on its way out.
 """
 from __future__ import annotations
 
 import time
 from typing import Any
 
+import rclpy
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
 from hydrotest_ros.fault_log import FaultLog
@@ -48,6 +50,8 @@ class GuardedPublisher:
             except _rclpy.RCLError as exc:
                 now = time.monotonic()
                 deadline = now + self._retry_s if deadline is None else deadline
+                if not rclpy.ok():  # shut down (SIGINT): no reader will take it now
+                    return False
                 if now >= deadline:
                     self.failures += 1
                     self._faults.report(f'publish {self.topic_name}',
