@@ -13,6 +13,7 @@ import numpy as np
 from hydrotest_controller.gains import Gains
 from hydrotest_controller.params import field_slice, mechanics_size, param_size
 from hydrotest_controller.symbolic import symbolic_model
+from hydrotest_model.hydraulics import linear_coefficients
 from hydrotest_model.rig import Rig
 
 
@@ -78,8 +79,14 @@ def displacement_coefficient(rig: Rig) -> np.ndarray:
 
 
 def pressure_coefficient(rig: Rig) -> np.ndarray:
-    """Q_p of (2b): minus the slope of the regularized Q_BP at p = 0, (l,) [m^3/(s Pa)]."""
-    return -bypass_coefficient(rig) / math.sqrt(rig.bypass_transition_pressure)
+    """Q_p of (2b), (l,) [m^3/(s Pa)]: the plant model's own, the secant of the bypass orifice
+    at each actuator's gravity-equilibrium (or representative) load pressure, independent
+    of p_t (:func:`hydrotest_model.hydraulics.linear_coefficients`).
+
+    ``rig`` is the controller's: a Table 3 mass mismatch moves its equilibrium pressures
+    and with them its Q_p, as the controller's model of the rig says.
+    """
+    return linear_coefficients(rig).Q_p
 
 
 def linear_mechanics(rig: Rig) -> LinearMechanics:

@@ -25,9 +25,18 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from hydrotest_model.enums import HydraulicsModel
+from hydrotest_model.mechanics import equilibrium_pressures
 
 if TYPE_CHECKING:
     from hydrotest_model.rig import Rig
+
+
+LOADED_FRACTION = 0.01
+"""An actuator whose gravity-equilibrium load pressure is at least this fraction of
+the supply pressure p0 carries weight (:func:`leak_reference_pressures`)."""
+
+UNLOADED_RIG_FRACTION = 0.1
+"""Reference load pressure of a rig without weight (gravity 0), as a fraction of p0."""
 
 
 class LinearCoefficients(NamedTuple):
@@ -94,16 +103,55 @@ def p_dot(rig: Rig, p: np.ndarray, x_v: np.ndarray, actuator_velocity: np.ndarra
     return q / rig.C_H
 
 
-def linear_coefficients(rig: Rig) -> LinearCoefficients:
-    """Q_x and Q_p of eq. (2b), obtained by linearizing (2a) at p = 0, x_v = 0.
+def leak_reference_pressures(rig: Rig) -> np.ndarray:
+    """Load pressures at which (2b) takes the secant of the bypass leak, (l,) [Pa], > 0.
 
-    (2a) is not differentiable in x_v at x_v = 0 when p != 0 (the open edge's gain
-    jumps from sqrt((p0 - p)/2) to sqrt((p0 + p)/2)), so the only operating point
-    with a derivative is p = 0, x_v = 0 (critical lap): ``Q_x = K_alpha sqrt(p0/2)``
-    and ``Q_p = -dQ_BP/dp(0) = -alpha_D A_Bp sqrt(2/rho) / sqrt(p_t)``.
+    An actuator that carries weight (gravity-equilibrium pressure
+    :func:`~hydrotest_model.mechanics.equilibrium_pressures` with
+    ``|p_eq| >= LOADED_FRACTION p0``) sits at ``|p_eq|`` whenever the table is at
+    rest, so its secant there makes the linear leak exact at the equilibrium. An
+    actuator with no weight on it (the horizontal ones: p_eq = 0) has no operating
+    pressure of its own; it takes the mean ``|p_eq|`` of the loaded ones. Its
+    actuator is the same hardware, and in the standard tests its load pressure swings
+    by amounts of that order (1 g in x needs ``m g / (2 A_K)`` = 4.3 MPa on each of
+    nominal_l8's two x actuators, against 2.2 MPa of gravity per vertical one); the
+    secant of ``sqrt|p|`` through a pressure of the swing's order is what represents
+    the leak over the swing, while the slope at p = 0 (infinite for the orifice) does
+    not. A rig with no loaded actuator (gravity 0) uses ``UNLOADED_RIG_FRACTION p0``
+    (2.1 MPa at p0 = 21 MPa, the order of the nominal rigs' gravity pressures, 2.2 and
+    2.9 MPa).
+    """
+    p_eq = np.abs(equilibrium_pressures(rig))
+    loaded = p_eq >= LOADED_FRACTION * rig.supply_pressure
+    representative = (p_eq[loaded].mean() if loaded.any()
+                      else UNLOADED_RIG_FRACTION * rig.supply_pressure)
+    return np.where(loaded, p_eq, representative)
+
+
+def linear_coefficients(rig: Rig) -> LinearCoefficients:
+    """Q_x and Q_p of eq. (2b), (l,) each.
+
+    Q_x linearizes the valve term of (2a) at p = 0, x_v = 0: (2a) is not
+    differentiable in x_v at x_v = 0 when p != 0 (the open edge's gain jumps from
+    sqrt((p0 - p)/2) to sqrt((p0 + p)/2)), so the only operating point with a
+    derivative is p = 0, x_v = 0 (critical lap): ``Q_x = K_alpha sqrt(p0/2)`` [m^2/s].
+
+    Q_p [m^3/(s Pa)] is the secant of the turbulent bypass orifice through each
+    actuator's :func:`leak_reference_pressures` p_ref (its gravity-equilibrium
+    pressure where it carries weight):
+
+        Q_p,i = -alpha_D A_Bp sqrt(2 p_ref,i / rho) / p_ref,i
+              = -alpha_D A_Bp sqrt(2 / rho) / sqrt(p_ref,i).
+
+    It is the orifice of the hardware, not the plant's blend near p = 0, so Q_p does
+    not depend on the numerical ``bypass_transition_pressure`` p_t (the slope at
+    p = 0 would be set by p_t alone, and overstate the leak at the gravity pressure
+    of nominal_l8 4.8x). At the equilibrium ``-Q_p p_eq`` exceeds the plant's
+    regularized leak Q_BP(p_eq) by the factor ``sqrt(1 + p_t / p_eq)`` (1.023 on
+    nominal_l8, 1.017 on nominal_l6).
     """
     Q_x = rig.K_alpha * np.sqrt(rig.supply_pressure / 2.0)
-    Q_p = -bypass_coefficient(rig) / np.sqrt(rig.bypass_transition_pressure)
+    Q_p = -bypass_coefficient(rig) / np.sqrt(leak_reference_pressures(rig))
     return LinearCoefficients(Q_x, Q_p)
 
 

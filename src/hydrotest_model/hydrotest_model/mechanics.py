@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hydrotest_model.kinematics import T_matrix, rotation_R_L
+from hydrotest_model.kinematics import T_d, T_matrix, rotation_R_L
 
 if TYPE_CHECKING:
     from hydrotest_model.rig import Rig
@@ -70,6 +70,17 @@ def q_G(rig: Rig, x1: np.ndarray) -> np.ndarray:
     """
     weight_L = rig.mass * rig.gravity * rotation_R_L(x1[3:6]).T @ E_Z
     return np.concatenate([rig.mass * rig.gravity * E_Z, skew(rig.r_CP_L) @ weight_L])
+
+
+def equilibrium_pressures(rig: Rig) -> np.ndarray:
+    """Load pressures that hold the weight at the home pose, (l,) [Pa].
+
+    Statics of eq. (1a) at rest: minimum-norm actuator forces ``f`` with
+    ``T_d^T f = q_G(x1_home)`` (for l = 8 the internal forces between actuators are
+    zero), ``p = f / A_K``.
+    """
+    f = np.linalg.lstsq(T_d(rig).T, q_G(rig, rig.x1_home), rcond=None)[0]
+    return f / rig.piston_area
 
 
 def x1_dot(x1: np.ndarray, x2: np.ndarray) -> np.ndarray:

@@ -31,13 +31,14 @@ from hydrotest_model.errors import StateError
 from hydrotest_model.integration import substeps_for
 from hydrotest_model.kernel import outputs_kernel, rhs_kernel, simulate_kernel, step_kernel
 from hydrotest_model.kinematics import T_d, actuator_lengths
-from hydrotest_model.mechanics import inertia_P, mass_matrix_L, q_G
+from hydrotest_model.mechanics import equilibrium_pressures, inertia_P, mass_matrix_L
 from hydrotest_model.state import n_states, state_slices
 
 if TYPE_CHECKING:
     from hydrotest_model.rig import Rig
 
-__all__ = ['Plant', 'PlantArrays', 'PlantOutputs', 'equilibrium_command', 'equilibrium_state',
+__all__ = ['Plant', 'PlantArrays', 'PlantOutputs', 'equilibrium_command',
+           'equilibrium_pressures', 'equilibrium_state',
            'outputs_kernel', 'plant_arrays', 'rhs_kernel', 'simulate_kernel', 'step_kernel']
 
 
@@ -98,16 +99,6 @@ def plant_arrays(rig: Rig, models: PlantModels = NONLINEAR_PLANT) -> PlantArrays
         act[row] = values
     geom = np.hstack([rig.base_joints_R, rig.table_joints_L, T_d(rig)])
     return PlantArrays(body, act, np.ascontiguousarray(geom))
-
-
-def equilibrium_pressures(rig: Rig) -> np.ndarray:
-    """Load pressures that hold the weight at the home pose, (l,) [Pa].
-
-    Minimum-norm actuator forces ``f`` with ``T_d^T f = q_G(x1_home)`` (for l = 8
-    the internal forces between actuators are zero), ``p = f / A_K``.
-    """
-    f = np.linalg.lstsq(T_d(rig).T, q_G(rig, rig.x1_home), rcond=None)[0]
-    return f / rig.piston_area
 
 
 def equilibrium_state(rig: Rig, models: PlantModels = NONLINEAR_PLANT) -> np.ndarray:

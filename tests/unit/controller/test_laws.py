@@ -23,6 +23,7 @@ from numba import njit
 from hydrotest_controller import Case, ControlLaw, LawInputError
 from hydrotest_model import Rig, hydraulics
 from hydrotest_model.enums import HydraulicsModel
+from hydrotest_model.plant import equilibrium_pressures
 
 # Central differences over FD_STEP = 1e-5 s along the plant trajectory: z3 is linear in p
 # and at most quadratic in x2, so only the pose (step h |dx1| ~ 1e-6) leaves a truncation
@@ -93,6 +94,37 @@ def test_home_at_rest_reduces_to_linear_mechanics(rig: Rig, nonlinear: Case, lin
     close(a.alpha, b.alpha, EXACT, np.abs(b.alpha).max())
     close(a.beta, b.beta, EXACT, np.abs(b.beta).max())
     close(a.u, b.u, EXACT, np.abs(b.u).max())
+
+
+def law_leak_slope(law: ControlLaw) -> np.ndarray:
+    """Q_p of (2b) as the law's kernel reads it, (l,) [m^3/(s Pa)]."""
+    return law.params[law.offsets.Q_p:law.offsets.Q_p + law.n_actuators]
+
+
+@pytest.mark.parametrize('case', [Case.I, Case.III])
+def test_linear_leak_slope_does_not_depend_on_the_smoothing(rig: Rig, case: Case) -> None:
+    """Cases I/III: Q_p of (2b) stays when the plant's numerical blend p_t alone changes 10x."""
+    nominal = law_leak_slope(nominal_law(rig, case))
+    for factor in (0.1, 10.0):
+        p_t = factor * rig.bypass_transition_pressure
+        law = ControlLaw(rig.replace(bypass_transition_pressure=p_t), case)
+        np.testing.assert_allclose(law_leak_slope(law), nominal, rtol=1e-12)
+
+
+@pytest.mark.parametrize(('case', 'plant_case'), [(Case.I, Case.II), (Case.III, Case.IV)])
+def test_linear_leak_at_rest_is_the_plants(rig: Rig, case: Case, plant_case: Case) -> None:
+    """Cases I/III at the gravity equilibrium: alpha_j is the jerk of the plant's own leak.
+
+    The table at rest at home with the valves closed: the plant (nonlinear hydraulics
+    (2a), regularized Q_BP) and the law's (2b) leak give the same heave jerk within 5 %.
+    """
+    p_eq = equilibrium_pressures(rig)
+    z1, zero = rig.x1_home, np.zeros(6)
+    plant_jerk = jerk_fd(rig, plant_case, plant_state(rig, z1, zero, p_eq, 0 * p_eq))
+    alpha = nominal_law(rig, case).command(z1, zero, zero, p_eq, np.zeros((4, 6))).alpha
+    assert plant_jerk[2] < -10.0                    # the leak lets the table sink [m/s^3]
+    assert alpha[2] == pytest.approx(plant_jerk[2], rel=0.05)
+    np.testing.assert_allclose(alpha, plant_jerk, rtol=0, atol=0.05 * abs(plant_jerk[2]))
 
 
 @pytest.mark.parametrize('lap', [0.0, 5e-5, -5e-5])

@@ -67,4 +67,4 @@ def test_coefficients_match_the_plant(rig_l8: Rig) -> None:
     np.testing.assert_allclose([bypass_flow(c[i], p_t, p[i]) for i in range(8)],
                                hydraulics.bypass_flow(rig_l8, p), rtol=1e-15)
     slope = (bypass_flow(c[0], p_t, 1e-3) - bypass_flow(c[0], p_t, -1e-3)) / 2e-3
-    assert -slope == pytest.approx(Q_p[0], rel=1e-9)
+    assert slope == pytest.approx(c[0] / math.sqrt(p_t), rel=1e-9)

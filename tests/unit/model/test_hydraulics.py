@@ -12,12 +12,14 @@ from hydrotest_model.hydraulics import (
     chamber_pressures,
     edge_gains,
     hydraulic_stiffness,
+    leak_reference_pressures,
     linear_coefficients,
     p_dot,
     p_dot_linear,
     spool_for_flow,
     valve_flow,
 )
+from hydrotest_model.plant import equilibrium_pressures
 
 
 def full(rig: Rig, value: float) -> np.ndarray:
@@ -92,14 +94,43 @@ def test_bypass_is_turbulent_far_from_zero(rig: Rig) -> None:
 
 
 def test_bypass_is_lipschitz_and_laminar_near_zero(rig: Rig) -> None:
-    """Largest slope at p = 0, equal to -Q_p; the slope decays away from 0."""
+    """Largest slope at p = 0, alpha_D A_Bp sqrt(2/rho) / sqrt(p_t); it decays away from 0."""
     p_t = rig.bypass_transition_pressure
     p = np.linspace(-5, 5, 2001)[:, None] * p_t * np.ones(rig.n_actuators)
     slope = np.gradient(np.array([bypass_flow(rig, row) for row in p])[:, 0], p[:, 0])
-    Q_p = linear_coefficients(rig).Q_p[0]
-    assert slope.max() == pytest.approx(-Q_p, rel=1e-5)
+    assert slope.max() == pytest.approx(bypass_coefficient(rig)[0] / np.sqrt(p_t), rel=1e-5)
     assert np.argmax(slope) == 1000
-    assert Q_p == pytest.approx(-bypass_coefficient(rig)[0] / np.sqrt(1e5), rel=1e-14)
+
+
+@pytest.mark.parametrize('factor', [0.1, 10.0])
+def test_linear_leak_slope_does_not_depend_on_the_smoothing(rig: Rig, factor: float) -> None:
+    """Q_p of (2b) is set by the orifice and the load, not by the numerical blend p_t."""
+    blended = rig.replace(bypass_transition_pressure=factor * rig.bypass_transition_pressure)
+    np.testing.assert_allclose(linear_coefficients(blended).Q_p, linear_coefficients(rig).Q_p,
+                               rtol=1e-12)
+
+
+def test_linear_leak_is_the_plants_at_the_gravity_equilibrium(rig: Rig) -> None:
+    """-Q_p p_eq = Q_BP(p_eq) within 5 % (2.3 % on nominal_l8: sqrt(1 + p_t / p_eq)).
+
+    The actuators without weight take the secant at the loaded ones' mean pressure.
+    """
+    p_eq = equilibrium_pressures(rig)
+    loaded = np.abs(p_eq) > 0.01 * rig.supply_pressure
+    assert loaded.sum() in (3, 4)
+    Q_p = linear_coefficients(rig).Q_p
+    np.testing.assert_allclose(-Q_p[loaded] * p_eq[loaded], bypass_flow(rig, p_eq)[loaded],
+                               rtol=0.05)
+    p_mean = np.abs(p_eq[loaded]).mean()
+    np.testing.assert_allclose(Q_p[~loaded], -bypass_coefficient(rig)[0] / np.sqrt(p_mean),
+                               rtol=1e-12)
+    np.testing.assert_allclose(leak_reference_pressures(rig), p_mean, rtol=1e-12)
+
+
+def test_linear_leak_of_a_weightless_rig_is_taken_at_a_tenth_of_supply(rig: Rig) -> None:
+    weightless = rig.replace(gravity=0.0)
+    np.testing.assert_allclose(leak_reference_pressures(weightless),
+                               0.1 * rig.supply_pressure, rtol=1e-12)
 
 
 def test_linear_coefficients_are_the_slopes_at_zero(rig: Rig) -> None:

@@ -19,7 +19,12 @@ from hydrotest_model.enums import (
 )
 from hydrotest_model.errors import StateError
 from hydrotest_model.excitation import burst_commands
-from hydrotest_model.hydraulics import bypass_flow, chamber_pressures, valve_flow
+from hydrotest_model.hydraulics import (
+    bypass_flow,
+    chamber_pressures,
+    leak_reference_pressures,
+    valve_flow,
+)
 from hydrotest_model.kernel import n_outputs
 from hydrotest_model.kinematics import T_matrix, actuator_lengths, jacobian
 from hydrotest_model.plant import (
@@ -215,12 +220,16 @@ def divergence(rig: Rig, peak_velocity: float, frequency_hz: float) -> float:
 def test_linear_and_nonlinear_agree_at_micro_amplitude_and_diverge_at_large(rig: Rig) -> None:
     """Pose difference of the linear plant from the nonlinear one, relative to the excursion.
 
-    Around p = 0 (gravity off, the linearization point of 2b): 2.5e-4 (l = 8) and 1.7e-3
-    (l = 6) at a 3 um burst, 2.9e-2 and 2.6e-2 at 56-61 mm / 1.1-1.3 deg (0.4 m/s, 2 Hz).
+    Around p = 0 (gravity off, the linearization point of the valve term of 2b) with the
+    bypass blend p_t set to the leak's reference pressure, so that (2b)'s secant leak slope
+    Q_p is also the tangent of (2a)'s regularized Q_BP at p = 0: 3.2e-5 (l = 8) and 4.8e-5
+    (l = 6) at a 3 um burst, 2.9e-2 and 2.9e-2 at 56-61 mm / 1.1-1.3 deg (0.4 m/s, 2 Hz).
     With gravity the linear hydraulics misses the flow-gain ratio sqrt(1 -/+ p_g / p0)
-    at every amplitude: 4.5e-2 and 5.7e-2 at 3 um, 0.24 and 0.32 at 56-61 mm.
+    at every amplitude: 4.5e-2 and 6.5e-2 at 3 um, 0.24 and 0.32 at 56-61 mm.
     """
     weightless = rig.replace(gravity=0.0)
+    weightless = weightless.replace(
+        bypass_transition_pressure=float(leak_reference_pressures(weightless)[0]))
     micro = divergence(weightless, 1e-4, 10.0)
     large = divergence(weightless, 0.4, 2.0)
     gravity_micro = divergence(rig, 1e-4, 10.0)
