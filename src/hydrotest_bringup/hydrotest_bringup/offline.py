@@ -30,7 +30,7 @@ from numba.core.errors import TypingError
 from numba.extending import overload
 
 from hydrotest_controller.cases import Case
-from hydrotest_controller.kernels import law_kernel
+from hydrotest_controller.kernels import law_kernel, unique_symbol
 from hydrotest_model.enums import (
     NONLINEAR_PLANT,
     FrictionModel,
@@ -281,15 +281,15 @@ def closed_loop_kernel(case: Case, n_actuators: int) -> Callable[..., int]:
 
     The law's kernel (:func:`hydrotest_controller.law_kernel`) is compiled into the
     loop, chosen by the constants below. It is not passed as a first-class function:
-    numba finds such a function's address by its symbol name, and two cached law
-    closures compiled in different processes can carry the same name (same qualname,
-    same unique-id suffix, same signature), so the loop could call the wrong law.
+    numba finds such a function's address by its symbol name. Two cached closures of
+    one ``def`` compiled in different processes can carry the same name (same qualname,
+    same unique-id suffix, same signature), so the law kernels and the loops are named
+    per case and l (:func:`hydrotest_controller.kernels.unique_symbol`).
     """
     law_kernel(case, n_actuators)         # builds and loads the C mechanics for III, IV
     case_code, n_act = case.value, n_actuators
     sources = _dependency_hash()
 
-    @njit(cache=True, error_model='numpy', nogil=True)
     def loop(params, x, reference, dt, n_sub, body, act, geom, z1, z2, z3, p, x_v, u,
              velocity, saturated):
         assert sources                      # a closure value: keys the cache (see above)
@@ -318,4 +318,5 @@ def closed_loop_kernel(case: Case, n_actuators: int) -> Callable[..., int]:
             u[k] = uk
             step_kernel(x, uk, dt, n_sub, body, act, geom)
         return reference.shape[0]
-    return loop
+    return njit(cache=True, error_model='numpy', nogil=True)(
+        unique_symbol(loop, f'closed_loop_{case.name}_l{n_actuators}'))

@@ -351,7 +351,6 @@ def law_kernel(case: Case, n_actuators: int) -> Callable[..., int]:
     off = param_offsets(n)
     nonlinear_hydraulics = case.hydraulics == HydraulicsModel.NONLINEAR
     if case.mechanics == MechanicsModel.LINEAR:
-        @njit(**_JIT)
         def kernel(z1, z2, z3, p, ref, params, u_out, alpha_out, beta_out):  # Cases I, II
             if _reject_non_finite(z1, z2, z3, p, ref, u_out):
                 return -1
@@ -359,17 +358,29 @@ def law_kernel(case: Case, n_actuators: int) -> Callable[..., int]:
             _alpha(nonlinear_hydraulics, params, off, p, alpha_m, Gt, alpha_out)
             q = _pinv_flows(params, off, n, outer_loop(z1, z2, z3, ref, params, off) - alpha_out)
             return _valve_commands(nonlinear_hydraulics, params, off, p, q, Gt, u_out, beta_out)
-        return kernel
+    else:
+        load_mechanics(n)
 
-    load_mechanics(n)
+        def kernel(z1, z2, z3, p, ref, params, u_out, alpha_out, beta_out):  # Cases III, IV
+            if _reject_non_finite(z1, z2, z3, p, ref, u_out):
+                return -1
+            alpha_m, Gt = np.empty(6), np.empty((n, 6))
+            call_mechanics(n, z1, bryant_rates_to_body_rates(z1, z2), p, params, alpha_m, Gt)
+            _alpha(nonlinear_hydraulics, params, off, p, alpha_m, Gt, alpha_out)
+            q = min_norm_solve(Gt, outer_loop(z1, z2, z3, ref, params, off) - alpha_out)
+            return _valve_commands(nonlinear_hydraulics, params, off, p, q, Gt, u_out, beta_out)
+    return njit(**_JIT)(unique_symbol(kernel, f'law_kernel_{case.name}_l{n}'))
 
-    @njit(**_JIT)
-    def kernel(z1, z2, z3, p, ref, params, u_out, alpha_out, beta_out):  # Cases III, IV
-        if _reject_non_finite(z1, z2, z3, p, ref, u_out):
-            return -1
-        alpha_m, Gt = np.empty(6), np.empty((n, 6))
-        call_mechanics(n, z1, bryant_rates_to_body_rates(z1, z2), p, params, alpha_m, Gt)
-        _alpha(nonlinear_hydraulics, params, off, p, alpha_m, Gt, alpha_out)
-        q = min_norm_solve(Gt, outer_loop(z1, z2, z3, ref, params, off) - alpha_out)
-        return _valve_commands(nonlinear_hydraulics, params, off, p, q, Gt, u_out, beta_out)
-    return kernel
+
+def unique_symbol(function: Callable, name: str) -> Callable:
+    """``function`` renamed to ``name`` (__name__ and __qualname__), for numba to compile.
+
+    numba names a compiled function by its qualname, its argument types and a counter
+    that restarts in every process, and links cached code by those names. Two closures
+    of one ``def`` with equal argument types (the Case I and Case II kernels) compiled
+    as the same n-th new function of two processes get one name, and a process that
+    loads both from the cache runs one of them for both. A name per closure keeps them
+    apart.
+    """
+    function.__name__ = function.__qualname__ = name
+    return function

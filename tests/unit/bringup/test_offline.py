@@ -8,6 +8,11 @@ zero-order hold of u over the period, an O(dt) error.
 """
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -108,6 +113,46 @@ def test_every_run_uses_its_own_law(rig_l6: Rig, rig_l8: Rig, standard: np.ndarr
     np.testing.assert_array_equal(z1[0], z1[2])
     np.testing.assert_array_equal(z1[1], z1[3])
     assert np.max(np.abs(z1[0][:, :3])) < 2e-3    # the bursts' few mm, not a runaway
+
+
+_LAST_COMMANDS = """
+import sys
+import numpy as np
+from hydrotest_bringup.offline import law_plant_models, simulate
+from hydrotest_controller import Case, ControlLaw
+from hydrotest_model import load_rig, nominal_rig_path
+from hydrotest_setpoints import load_signal_set, sample, signal_set_path
+rig = load_rig(nominal_rig_path('nominal_l8'))
+reference = sample(load_signal_set(signal_set_path('standard')).signal(), 1e-4, 300)
+if sys.argv[1:] == ['warm']:   # cache everything the l = 8 loops call but their laws
+    rig6 = load_rig(nominal_rig_path('nominal_l6'))
+    for case in (Case.I, Case.II):
+        simulate(rig6, ControlLaw(rig6, case), reference, models=law_plant_models(case))
+    sys.exit()
+for name in sys.argv[1:]:
+    case = Case[name]
+    h = simulate(rig, ControlLaw(rig, case), reference, models=law_plant_models(case))
+    print(name, h.u[-1].tobytes().hex())
+"""
+
+
+def test_loops_cached_by_different_processes_keep_their_own_laws(tmp_path: Path) -> None:
+    """Case I and Case II loops (l = 8) compiled in two processes, loaded by a third: each
+    runs its own law. (The Case I and II law kernels are closures of one def with equal
+    argument types; compiled as the first new function of two processes they got one symbol
+    name, and the loop loaded second ran the law of the first.)
+    """
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / 'numba'))
+
+    def last_commands(*args: str) -> list[str]:
+        out = subprocess.run([sys.executable, '-c', _LAST_COMMANDS, *args], env=env,
+                             capture_output=True, text=True, timeout=600, check=True)
+        return out.stdout.split()
+
+    last_commands('warm')
+    alone = last_commands('I') + last_commands('II')   # each compiles its loop, in turn
+    assert last_commands('I', 'II') == alone           # both from the cache
+    assert last_commands('II', 'I') == alone[2:] + alone[:2]
 
 
 def test_a_2_s_run_takes_well_under_a_second(rig_l8: Rig) -> None:
