@@ -80,16 +80,19 @@ class Gains:
         ==========  ===============  ==============  ==============  ===============
         w_c / 2 pi  Case II 1000 Hz  Case II 300 Hz  Case II 100 Hz  Case I 1000 Hz
         ==========  ===============  ==============  ==============  ===============
-        10 Hz       2.7 %            7.1 %           16 %            20 %
-        20 Hz       1.4 %            3.8 %           10 %            3.3 %
-        30 Hz       0.66 %           1.9 %           5.6 %           1.2 %
-        40 Hz       0.35 %           1.0 %           saturates       0.57 %
+        10 Hz       2.7 %            7.1 %           16 %            37 %
+        20 Hz       1.4 %            3.8 %           10 %            5.5 %
+        30 Hz       0.66 %           1.9 %           5.6 %           2.0 %
+        40 Hz       0.35 %           1.0 %           saturates       0.93 %
         ==========  ===============  ==============  ==============  ===============
 
         Over the burst alone (without the rest) the 2 pi 20 row reads 1.6 %, 4.5 %,
-        12 % and 3.2 %; Case I's error is partly a sag (mean -1.5 % of the peak): the
+        12 % and 6.5 %; Case I's error is mostly a sag (mean -5.4 % of the peak): the
         sqrt(p0 -/+ p) edge gains differ from the linear law's sqrt(p0 / 2) by about
-        +/-5 % around the gravity pressure.
+        +/-5 % around the gravity pressure, and the law's (2b) leak is the bypass
+        orifice's secant at the gravity pressure, exact at rest
+        (:func:`hydrotest_model.hydraulics.linear_coefficients`), so it does not offset
+        the sag. ``bench/heave_table.py --bandwidths-hz 10 20 30 40`` prints this table.
 
         With the 100 Hz valve the heave loop loses stability between 2 pi 33 and
         2 pi 36 rad/s (a command oscillation growing into saturation), so 2 pi 20 rad/s
