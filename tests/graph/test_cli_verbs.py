@@ -40,3 +40,13 @@ def test_bench_prints_the_offline_figures_as_json(ros_env):
     figures = json.loads(proc.stdout.strip().splitlines()[-1])
     assert {'plant_period_us', 'law_case_II_us', 'offline_case_II_rtf'} <= set(figures)
     assert all(value > 0 for value in figures.values())
+
+
+@pytest.mark.parametrize('verb', ['play', 'report'])
+def test_a_missing_bag_is_one_line_and_exit_code_2(ros_env, tmp_path, verb):
+    """The real command (play would exec the player node): one line, no traceback."""
+    missing = tmp_path / 'no_bag'
+    proc = subprocess.run(['hydrotest', verb, str(missing)], env=ros_env, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines() == [f'hydrotest {verb}: {missing}: no such bag']

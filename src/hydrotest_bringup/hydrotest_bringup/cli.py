@@ -1,35 +1,34 @@
 """The `hydrotest` command: a `ros2 run` stand-in and the project's user verbs.
 
-Verbs are thin argparse wrappers over plain functions (ros2cli style).
+Verbs are thin argparse wrappers over plain functions (ros2cli style). Every verb ends the
+same way (:mod:`hydrotest_bringup.cli_common`): bad input is one line
+``hydrotest <verb>: <reason>`` on stderr and exit code 2; a run that did not complete,
+one line and exit code 1.
 """
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import sys
 from pathlib import Path
 
-from hydrotest_bringup.errors import ExecutableNotFoundError
+from hydrotest_bringup.cli_common import VerbParser, call_verb
 from hydrotest_bringup.executables import find_executable
 from hydrotest_bringup.study_cli import add_study_parser
 
 
 def _run(args: argparse.Namespace) -> int:
     """`hydrotest run PKG EXE [args...]`: replace this process by the node, like `ros2 run`."""
-    try:
-        path = find_executable(args.package, args.executable)
-    except ExecutableNotFoundError as exc:
-        print(f'hydrotest run: {exc}', file=sys.stderr)
-        return 2
+    path = find_executable(args.package, args.executable)
     os.execv(path, [str(path), *args.argv])
     return 0  # not reached: execv replaces the process
 
 
 def _up(args: argparse.Namespace) -> int:
     """`hydrotest up`: one test through the graph, then the grades from the bag."""
-    from hydrotest_bringup.errors import GraphError
     from hydrotest_bringup.graph import GraphConfig, Layout, run_graph
-    from hydrotest_bringup.preflight import PreflightError, preflight
+    from hydrotest_bringup.preflight import preflight
     from hydrotest_bringup.reporting import print_bag_grades
 
     cfg = GraphConfig(rig=args.rig, case=args.case, signal_set=args.signal_set,
@@ -40,16 +39,8 @@ def _up(args: argparse.Namespace) -> int:
                       layout=Layout(args.layout), timeout_s=args.timeout_s,
                       params_file=Path(args.params_file) if args.params_file else None,
                       cpu_affinity=args.cpu_affinity == 'auto')
-    try:
-        preflight(cfg)  # before any process starts
-    except PreflightError as exc:
-        print(f'hydrotest up: {exc}', file=sys.stderr)
-        return 2
-    try:
-        result = run_graph(cfg)
-    except GraphError as exc:
-        print(f'hydrotest up: {exc}', file=sys.stderr)
-        return 1
+    preflight(cfg)  # before any process starts: PreflightError, exit code 2
+    result = run_graph(cfg)  # GraphError: exit code 1
     print(f'{result.steps} steps in {result.wall_s:.2f} s wall: real-time factor '
           f'{result.real_time_factor:.3f} ({cfg.layout.value}, {cfg.time_mode})')
     print('per step [us]: ' + ', '.join(f'{phase} {us:.1f}'
@@ -70,6 +61,8 @@ def _up(args: argparse.Namespace) -> int:
 
 def _play(args: argparse.Namespace) -> int:
     """`hydrotest play BAG`: the player node, in this process (like `ros2 bag play`)."""
+    if not Path(args.bag).exists():  # before exec: the node would say it in its own words
+        raise FileNotFoundError(errno.ENOENT, 'no such bag', args.bag)
     params = [f'bag_path:={args.bag}', f'rate:={args.rate}',
               f'mode:={"setpoints" if args.setpoints_only else "all"}',
               f'wait_for_subscribers:={args.wait_for_subscribers}']
@@ -122,20 +115,14 @@ def _bench(args: argparse.Namespace) -> int:
 def _bag_recover(args: argparse.Namespace) -> int:
     """`hydrotest bag recover DIR`: rebuild a readable bag from what a crash left on disk."""
     from hydrotest_bringup.bag.recover import describe_recovery, recover_bag
-    from hydrotest_bringup.errors import BagError
 
-    try:
-        report = recover_bag(args.dir)
-    except (BagError, OSError) as exc:
-        print(f'hydrotest bag recover: {exc}', file=sys.stderr)
-        return 2
-    print(describe_recovery(args.dir, report))
+    print(describe_recovery(args.dir, recover_bag(args.dir)))
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of all verbs."""
-    parser = argparse.ArgumentParser(
+    parser = VerbParser(
         prog='hydrotest',
         description='hydrotest: emulated multi-axis servo-hydraulic test facility (ROS 2 Jazzy).')
     verbs = parser.add_subparsers(dest='verb', required=True, metavar='VERB')
@@ -198,7 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = verbs.add_parser('bench', help='measure the performance figures')
     bench.add_argument('--json', action='store_true', help='one JSON object')
     bench.add_argument('--offline-only', action='store_true', help='skip the ROS graph runs')
-    bench.add_argument('--duration-s', type=float, default=1.0,
+    bench.add_argument('--duration-s', type=positive_float, default=1.0,
                        help='simulated length of each graph run [s]')
     bench.set_defaults(func=_bench)
 
@@ -218,8 +205,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `hydrotest` console script."""
-    args = build_parser().parse_args(argv)
-    return int(args.func(args))
+    return call_verb(build_parser().parse_args(argv))
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a float > 0 (the message names the value)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f'must be > 0, got {text}')
+    return value
 
 
 if __name__ == '__main__':

@@ -13,6 +13,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import TextIO
 
+from hydrotest_bringup.cli_common import VerbParser, call_verb
 from hydrotest_bringup.offline import History
 from hydrotest_bringup.plots import plot_history
 from hydrotest_bringup.studies.report import format_table, json_lines, run_title
@@ -87,6 +88,8 @@ def add_study_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
 
 def _table(args: argparse.Namespace) -> int:
     rows = TABLES[args.table]
+    if args.plots is not None:  # an unusable directory fails now, not after the first run
+        args.plots.mkdir(parents=True, exist_ok=True)
     progress = ProgressBar(len(rows))
     side = Side(args.mismatch_side) if args.mismatch_side else None
 
@@ -119,10 +122,9 @@ def _sweep(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m hydrotest_bringup.study_cli table2 ...``: the verb on its own."""
-    parser = argparse.ArgumentParser(prog='hydrotest')
+    parser = VerbParser(prog='hydrotest')
     add_study_parser(parser.add_subparsers(dest='verb', required=True, metavar='VERB'))
-    args = parser.parse_args(['study', *(sys.argv[1:] if argv is None else argv)])
-    return int(args.func(args))
+    return call_verb(parser.parse_args(['study', *(sys.argv[1:] if argv is None else argv)]))
 
 
 if __name__ == '__main__':

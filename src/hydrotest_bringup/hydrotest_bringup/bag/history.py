@@ -5,7 +5,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
 
 from hydrotest_bringup.errors import BagError
 from hydrotest_setpoints.bag_source import SETPOINT, SETPOINT_CHUNK, reference_from_messages
@@ -38,22 +38,32 @@ def read_history(bag: str | Path) -> RunHistory:
 
     The reference comes from the SetpointChunks (the complete signal) or, if those
     were not recorded, from the per-step Setpoints (hydrotest_setpoints.bag_source).
+
+    Raises
+    ------
+    BagError
+        No bag at ``bag``, one rosbags cannot read, or one without TableStates.
     """
     bag = Path(bag)
+    if not bag.exists():
+        raise BagError(f'{bag}: no such bag')
     states, commands, setpoints, chunks = {}, {}, {}, []
-    with AnyReader([bag]) as reader:
-        wanted = [c for c in reader.connections
-                  if c.topic in (TABLE_STATE, VALVE_COMMAND, SETPOINT, SETPOINT_CHUNK)]
-        for conn, _, raw in reader.messages(connections=wanted):
-            msg = reader.deserialize(raw, conn.msgtype)
-            if conn.topic == TABLE_STATE:
-                states[msg.step] = msg
-            elif conn.topic == VALVE_COMMAND:
-                commands[msg.step] = msg
-            elif conn.topic == SETPOINT:
-                setpoints[msg.step] = msg
-            else:
-                chunks.append(msg)
+    try:
+        with AnyReader([bag]) as reader:
+            wanted = [c for c in reader.connections
+                      if c.topic in (TABLE_STATE, VALVE_COMMAND, SETPOINT, SETPOINT_CHUNK)]
+            for conn, _, raw in reader.messages(connections=wanted):
+                msg = reader.deserialize(raw, conn.msgtype)
+                if conn.topic == TABLE_STATE:
+                    states[msg.step] = msg
+                elif conn.topic == VALVE_COMMAND:
+                    commands[msg.step] = msg
+                elif conn.topic == SETPOINT:
+                    setpoints[msg.step] = msg
+                else:
+                    chunks.append(msg)
+    except AnyReaderError as exc:  # not a builtin subclass: name the bag, one line
+        raise BagError(f'{bag}: {exc}') from None
     if not states:
         raise BagError(f'{bag}: no {TABLE_STATE} messages')
     steps = np.array(sorted(states))
