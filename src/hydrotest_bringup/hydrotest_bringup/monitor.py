@@ -13,6 +13,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
 from hydrotest_bringup.errors import GraphError
+from hydrotest_bringup.progress import ProgressLine
 from hydrotest_ros.node_main import SPIN_TIMEOUT_S
 from hydrotest_ros.run_status import RunState, find_run_state
 from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS
@@ -101,6 +102,7 @@ class GraphMonitor(Node):
         for node in nodes:
             executor.add_node(node)
         deadline, shown = time.monotonic() + timeout_s, 0.0
+        line = ProgressLine(sys.stdout) if progress else None
         cpu_start = cpu_end = None
         try:
             while not self.done:
@@ -118,15 +120,15 @@ class GraphMonitor(Node):
                 if time.monotonic() > deadline:
                     raise GraphError(f'run not complete after {timeout_s:.0f} s (plant: '
                                      f'{self.run_state.value}, step {self.plant.get("step")})')
-                if progress and time.monotonic() - shown > 0.5:
+                if line is not None and time.monotonic() - shown > 0.5:
                     shown = time.monotonic()
-                    self._print_progress()
+                    line.update(self._progress())
         finally:
             for node in nodes:
                 executor.remove_node(node)
             executor.shutdown()
-            if progress:  # ends the progress line, also before an error's message
-                self._print_progress(final=True)
+            if line is not None:  # ends the progress line, also before an error's message
+                line.finish(self._progress())
         prefix = 'us_per_step:'
         phases = {k[len(prefix):]: float(v) for k, v in self.completion.items()
                   if k.startswith(prefix)}
@@ -139,12 +141,11 @@ class GraphMonitor(Node):
                              self.completion.get('supervisor', 'unknown'),
                              self.completion.get('supervisor_reason', ''))
 
-    def _print_progress(self, final: bool = False) -> None:
+    def _progress(self) -> str:
+        """The progress line: steps done of the run, RTF, the plant's and recorder's state."""
         total = self.last_step + 1 if self.last_step >= 0 else 0
         step = int(self.plant.get('step', 0))
         bar = '#' * int(30 * step / total) if total else ''
-        line = (f'\r[{bar:<30}] step {step}/{total or "?"}  '
+        return (f'[{bar:<30}] step {step}/{total or "?"}  '
                 f'RTF {self.plant.get("real_time_factor", "-")}  '
                 f'plant: {self.run_state.value}  recorder: {self.recorder.get("state", "-")}')
-        sys.stdout.write(line + ('\n' if final else ''))
-        sys.stdout.flush()

@@ -16,6 +16,7 @@ from typing import TextIO
 from hydrotest_bringup.cli_common import VerbParser, call_verb
 from hydrotest_bringup.offline import History
 from hydrotest_bringup.plots import plot_history
+from hydrotest_bringup.progress import ProgressLine
 from hydrotest_bringup.studies.report import format_table, json_lines, run_title
 from hydrotest_bringup.studies.runner import RunResult, run_study
 from hydrotest_bringup.studies.sweep import (
@@ -31,24 +32,24 @@ from hydrotest_controller.variations import Side
 
 
 class ProgressBar:
-    """A one-line progress bar, redrawn in place on a text stream (stderr by default)."""
+    """A progress bar of ``total`` items on a text stream (stderr by default): redrawn in
+    place on a terminal, one line after the last item otherwise (a log, a pipe)."""
 
     WIDTH = 30
 
     def __init__(self, total: int, stream: TextIO | None = None) -> None:
         self.total = total
         self.done = 0
-        self.stream = sys.stderr if stream is None else stream
+        self.line = ProgressLine(stream)
 
     def advance(self, label: str) -> None:
-        """Count one item done and redraw, naming it; a newline after the last."""
+        """Count one item done, naming it; the line ends after the last."""
         self.done += 1
         filled = round(self.WIDTH * self.done / self.total)
-        self.stream.write(f'\r[{"#" * filled}{"." * (self.WIDTH - filled)}] '
-                          f'{self.done}/{self.total} {label:<24}')
+        self.line.update(f'[{"#" * filled}{"." * (self.WIDTH - filled)}] '
+                         f'{self.done}/{self.total} {label}')
         if self.done == self.total:
-            self.stream.write('\n')
-        self.stream.flush()
+            self.line.finish()
 
 
 def add_study_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
