@@ -191,3 +191,38 @@ def test_up_with_a_good_configuration_starts_the_nodes(ros_env, tmp_path, stub_p
     proc = _up(ros_env, prefix, '--bag', str(tmp_path / 'demo'), '--timeout-s', '20')
     assert proc.returncode != 0  # the stubs exit at once: the graph cannot complete
     assert sorted(started.read_text().split()) == sorted(f'{p}/{e}' for p, e in EXECUTABLES)
+
+
+def _directory_with_a_users_file(tmp_path: Path) -> Path:
+    bag = tmp_path / 'demo'
+    bag.mkdir()
+    (bag / 'metadata.yaml').write_text('old bag')
+    (bag / 'notes.txt').write_text('a user file')
+    return bag
+
+
+def test_recorder_refuses_to_overwrite_a_directory_with_other_files(processes, tmp_path):
+    bag = _directory_with_a_users_file(tmp_path)
+    proc = processes.start('hydrotest', 'run', *RECORDER, '--ros-args', '-p',
+                           f'bag_path:={bag}', '-p', 'overwrite:=true')
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2, err
+    assert err.strip().splitlines() == [
+        f'[ERROR] RecorderNode: {bag}: holds notes.txt besides a bag (metadata.yaml, *.mcap, '
+        "*.mcap.truncated, the report's PNGs); not overwritten: move them or choose another "
+        'bag path'], err
+    assert sorted(p.name for p in bag.iterdir()) == ['metadata.yaml', 'notes.txt']
+
+
+def test_up_overwrite_of_a_directory_with_other_files_starts_no_node(ros_env, tmp_path,
+                                                                     stub_prefix):
+    prefix, started = stub_prefix
+    bag = _directory_with_a_users_file(tmp_path)
+    proc = _up(ros_env, prefix, '--bag', str(bag), '--overwrite')
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f'hydrotest up: --bag --overwrite: {bag}: holds notes.txt besides a bag (metadata.yaml, '
+        "*.mcap, *.mcap.truncated, the report's PNGs); not overwritten: move them or choose "
+        'another bag path']
+    assert not started.exists()
+    assert (bag / 'notes.txt').read_text() == 'a user file'

@@ -73,6 +73,7 @@ def _play(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     """`hydrotest report BAG`: grades, and PNG plots of the six DOFs and the pressures."""
     from hydrotest_bringup.bag.history import read_history
+    from hydrotest_bringup.bag.writer import report_file_names
     from hydrotest_bringup.plots import plot_history, plot_pressures
     from hydrotest_bringup.reporting import format_grades, grade_history
 
@@ -83,11 +84,11 @@ def _report(args: argparse.Namespace) -> int:
     title = (f'{name}: tracking {result.tracking_grade.value} '
              f'({100 * result.worst_tracking_error:.2f} %), decoupling '
              f'{result.decoupling_grade.value} ({100 * result.worst_coupling:.2f} %)')
+    dofs, actuators = report_file_names(name)  # a bag with them can still be overwritten
     print(format_grades(result))
-    print(plot_history(history.times, history.z1, history.reference[:, 0], title,
-                       out / f'{name}_dofs.png'))
+    print(plot_history(history.times, history.z1, history.reference[:, 0], title, out / dofs))
     print(plot_pressures(history.times, history.pressure, history.command, f'{name}: actuators',
-                         out / f'{name}_actuators.png'))
+                         out / actuators))
     return 0
 
 
@@ -156,7 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help='processes: one per node; loop: plant + controller in one; '
                     'composed: all in one')
     up.add_argument('--bag', default='bags/up', help='bag directory to record to')
-    up.add_argument('--overwrite', action='store_true', help='replace an existing bag')
+    up.add_argument('--overwrite', action='store_true',
+                    help='replace an existing bag (a directory holding only a bag and its '
+                         'report PNGs; anything else is refused)')
     up.add_argument('--no-record', action='store_true', help='run without the recorder')
     up.add_argument('--timeout-s', type=float, default=600.0,
                     help='give up (exit code 1) if the run is not complete and recorded '

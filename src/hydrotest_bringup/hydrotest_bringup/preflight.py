@@ -11,7 +11,8 @@ nodes' own checks in the calling process first, on exactly the parameters
 - the plant's configuration (time mode, the rig file with all its validation, limits);
 - the controller's case;
 - the reference: signal set file, signal name, test length, the rig's envelope;
-- the bag directory (exists without ``--overwrite``).
+- the bag directory (exists without ``--overwrite``; with it, holds anything but a bag:
+  :func:`hydrotest_bringup.bag.writer.check_replaceable`).
 
 Each failure is one :class:`PreflightError`, one line, naming the file and key (or the
 command-line option) and what is allowed.
@@ -25,6 +26,8 @@ from pathlib import Path
 from rclpy.time_source import USE_SIM_TIME_NAME
 from rclpy.type_description_service import START_TYPE_DESCRIPTION_SERVICE_PARAM
 
+from hydrotest_bringup.bag.writer import check_replaceable
+from hydrotest_bringup.errors import BagError
 from hydrotest_bringup.graph import (
     CONTROLLER,
     PLANT,
@@ -55,8 +58,13 @@ class PreflightError(ValueError):
 
 def preflight(cfg: GraphConfig) -> None:
     """Check everything the graph's nodes would check at start; PreflightError if not valid."""
-    if cfg.bag is not None and cfg.bag.exists() and not cfg.overwrite:
-        raise PreflightError(f'--bag {cfg.bag}: exists (use --overwrite to replace it)')
+    if cfg.bag is not None and (cfg.bag.exists() or cfg.bag.is_symlink()):
+        if not cfg.overwrite:
+            raise PreflightError(f'--bag {cfg.bag}: exists (use --overwrite to replace it)')
+        try:  # the recorder's own check, before any node starts
+            check_replaceable(cfg.bag)
+        except BagError as exc:
+            raise PreflightError(f'--bag --overwrite: {exc}') from None
     nodes = {key: f'/{NODE_NAMES[key]}' for key in cfg.node_parameters()}
     if cfg.params_file is not None:
         for s in _sources(['--ros-args', '--params-file', str(cfg.params_file)]):

@@ -52,7 +52,8 @@ from hydrotest_ros.topics import CONTROL_QOS, DIAGNOSTICS, TABLE_STATE, TOPIC_TY
 RECORDER_STATUS = 'hydrotest: recorder'
 PARAMS = (
     Param('bag_path', '', 'bag directory to create (rosbag2: metadata.yaml + .mcap files)'),
-    Param('overwrite', False, 'replace an existing bag directory'),
+    Param('overwrite', False, 'replace an existing bag directory that holds only a bag (and '
+          'its report PNGs); anything else is refused at start'),
     Param('split_interval_s', DEFAULT_SPLIT_INTERVAL_S,
           'wall time between finalized files [s]: the most a crash can lose', 0.05, 3600.0),
     Param('topics', list(TOPIC_TYPES), 'topics to record (types from the hydrotest graph)'),

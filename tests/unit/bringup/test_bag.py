@@ -145,6 +145,48 @@ def test_writer_refuses_to_overwrite_unless_told(tmp_path):
     assert len(_read_all(bag)['/hydrotest/table_state']) == 3
 
 
+def _snapshot(path: Path) -> dict[str, bytes]:
+    """Every file under ``path`` (relative name -> bytes): to check nothing was touched."""
+    return {str(f.relative_to(path)): f.read_bytes() for f in sorted(path.rglob('*'))
+            if f.is_file()}
+
+
+@pytest.mark.parametrize('intruder', ['notes.txt', 'sub/', 'bag_9.mcap/'])
+def test_overwrite_refuses_a_directory_holding_anything_but_a_bag(tmp_path, intruder):
+    """A user's file, a subdirectory (also one named like a bag file): refused, all intact."""
+    bag = tmp_path / 'bag'
+    _write(bag, 2)
+    if intruder.endswith('/'):
+        (bag / intruder).mkdir()
+        (bag / intruder / 'data.csv').write_text('1,2,3\n')
+    else:
+        (bag / intruder).write_text('do not delete')
+    before = _snapshot(bag)
+    with pytest.raises(BagError, match=rf'{bag}: holds {intruder} besides a bag .*'
+                                       r'not overwritten'):
+        BagWriter(bag, overwrite=True)
+    assert _snapshot(bag) == before
+
+
+def test_overwrite_refuses_a_path_that_is_no_directory(tmp_path):
+    target = tmp_path / 'results.csv'
+    target.write_text('precious')
+    with pytest.raises(BagError, match='exists and is not a bag directory; not overwritten'):
+        BagWriter(target, overwrite=True)
+    assert target.read_text() == 'precious'
+
+
+def test_overwrite_replaces_a_bag_with_its_report_and_recovery_files(tmp_path):
+    """What the tools leave: metadata.yaml, .mcap, .mcap.truncated, the report's PNGs."""
+    bag = tmp_path / 'demo'
+    _write(bag, 2)
+    for name in ('demo_dofs.png', 'demo_actuators.png', 'demo_0.mcap.truncated'):
+        (bag / name).write_bytes(b'old')
+    _write(bag, 3, overwrite=True)
+    assert sorted(p.name for p in bag.iterdir()) == ['demo_0.mcap', 'metadata.yaml']
+    assert len(_read_all(bag)['/hydrotest/table_state']) == 3
+
+
 def test_unknown_topic_is_an_error(tmp_path):
     with BagWriter(tmp_path / 'bag') as writer, pytest.raises(BagError, match='not added'):
         writer.write('/nope', 0, b'')

@@ -3,10 +3,13 @@ range."""
 from __future__ import annotations
 
 import re
+import shutil
 from pathlib import Path
 
 import pytest
 
+from hydrotest_bringup import cli
+from hydrotest_bringup.bag.writer import BagWriter
 from hydrotest_bringup.graph import GraphConfig
 from hydrotest_bringup.preflight import PreflightError, preflight
 from hydrotest_model import nominal_rig_path
@@ -14,6 +17,7 @@ from hydrotest_setpoints import signal_set_path
 
 RIG = Path(nominal_rig_path('nominal_l8')).read_text()
 SIGNALS = Path(signal_set_path('standard')).read_text()
+REFERENCE_BAG = Path(__file__).resolve().parents[3] / 'bags' / 'reference'
 
 
 def _file(tmp_path: Path, name: str, text: str) -> str:
@@ -130,3 +134,28 @@ def test_bad_configuration_is_refused_before_start(tmp_path, case):
     expected = message.format(**{key: re.escape(path) for key, path in paths.items()})
     assert re.search(expected, str(info.value)), str(info.value)
     assert '\n' not in str(info.value)
+
+
+def test_overwrite_of_a_directory_with_other_files_is_refused_and_left_alone(tmp_path):
+    bag = tmp_path / 'demo'
+    bag.mkdir()
+    (bag / 'metadata.yaml').write_text('old')
+    (bag / 'thesis.tex').write_text('precious')
+    with pytest.raises(PreflightError, match=rf'^--bag --overwrite: {bag}: holds thesis\.tex '
+                                             r'besides a bag'):
+        preflight(GraphConfig(bag=bag, overwrite=True))
+    assert sorted(p.name for p in bag.iterdir()) == ['metadata.yaml', 'thesis.tex']
+
+
+def test_demo_report_demo_again(tmp_path, capsys):
+    """`make demo; hydrotest report bags/demo; make demo`, at the function level: the report
+    writes its PNGs into the bag, and the bag can still be overwritten."""
+    bag = tmp_path / 'demo'
+    shutil.copytree(REFERENCE_BAG, bag)
+    assert cli.main(['report', str(bag)]) == 0
+    assert {'demo_dofs.png', 'demo_actuators.png'} <= {p.name for p in bag.iterdir()}
+    preflight(GraphConfig(bag=bag, overwrite=True))
+    with BagWriter(bag, overwrite=True) as writer:
+        writer.add_topic('/hydrotest/table_state', 'hydrotest_msgs/msg/TableState')
+    assert sorted(p.name for p in bag.iterdir()) == ['demo_0.mcap', 'metadata.yaml']
+    assert 'tracking ++' in capsys.readouterr().out

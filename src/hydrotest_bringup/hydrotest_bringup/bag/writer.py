@@ -1,7 +1,6 @@
 """BagWriter: raw CDR messages into a rosbag2 directory of MCAP files, split for crash safety."""
 from __future__ import annotations
 
-import shutil
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -9,7 +8,13 @@ from typing import BinaryIO
 
 from mcap.writer import CompressionType, Writer
 
-from hydrotest_bringup.bag.metadata import FileInfo, TopicInfo, metadata_document, write_metadata
+from hydrotest_bringup.bag.metadata import (
+    METADATA_FILE,
+    FileInfo,
+    TopicInfo,
+    metadata_document,
+    write_metadata,
+)
 from hydrotest_bringup.bag.schemas import message_definition, type_description_hash
 from hydrotest_bringup.errors import BagError, BagExistsError
 
@@ -18,6 +23,58 @@ DEFAULT_SPLIT_INTERVAL_S = 1.0
 """Wall-clock interval at which the current file is finalized: a SIGKILL loses at most this."""
 SPLIT_INTERVAL_KEY = 'hydrotest.split_interval_s'
 """metadata.yaml custom_data key of the split interval [s] (recovery reports the loss bound)."""
+BAG_FILE_PATTERNS = (METADATA_FILE, '*.mcap', '*.mcap.truncated', f'.{METADATA_FILE}.tmp',
+                     '.*.mcap.tmp')
+"""What the project's tools leave in a bag directory (the writer; ``hydrotest bag recover``,
+which keeps a cut file as .truncated; the temporary files of an atomic rewrite that a crash
+interrupted), besides the PNGs of ``hydrotest report`` (:func:`report_file_names`)."""
+
+
+def report_file_names(bag_name: str) -> tuple[str, str]:
+    """The PNGs ``hydrotest report`` writes for bag ``bag_name`` (into the bag by default)."""
+    return f'{bag_name}_dofs.png', f'{bag_name}_actuators.png'
+
+
+def is_bag_file(bag_dir: Path, entry: Path) -> bool:
+    """True for a regular file of ``bag_dir`` named by :data:`BAG_FILE_PATTERNS` or
+    :func:`report_file_names` (not a symlink, not a directory)."""
+    if entry.is_symlink() or not entry.is_file():
+        return False
+    return (entry.name in report_file_names(bag_dir.name)
+            or any(entry.match(pattern) for pattern in BAG_FILE_PATTERNS))
+
+
+def check_replaceable(bag_dir: Path) -> None:
+    """BagError unless the existing ``bag_dir`` is a directory that holds nothing but a bag.
+
+    A bag as the project's tools leave it: only :func:`is_bag_file` entries (an empty
+    directory too). Anything else (another file, a subdirectory, a symlink, a path that is
+    no directory) is refused before anything is touched, naming what is in the way, so
+    that overwriting never deletes a user's files.
+    """
+    if bag_dir.is_symlink() or not bag_dir.is_dir():
+        raise BagError(f'{bag_dir}: exists and is not a bag directory; not overwritten')
+    foreign = sorted(entry.name + ('/' if entry.is_dir() else '')
+                     for entry in bag_dir.iterdir() if not is_bag_file(bag_dir, entry))
+    if foreign:
+        shown = ', '.join(foreign[:5]) + (f' and {len(foreign) - 5} more'
+                                          if len(foreign) > 5 else '')
+        raise BagError(f'{bag_dir}: holds {shown} besides a bag (metadata.yaml, *.mcap, '
+                       "*.mcap.truncated, the report's PNGs); not overwritten: move them or "
+                       'choose another bag path')
+
+
+def remove_bag(bag_dir: Path) -> None:
+    """Delete a bag directory that :func:`check_replaceable` accepts, file by file.
+
+    Only a bag's files are unlinked; a file that appeared in between makes the final
+    rmdir fail (OSError) instead of being deleted.
+    """
+    check_replaceable(bag_dir)
+    for entry in bag_dir.iterdir():
+        if is_bag_file(bag_dir, entry):
+            entry.unlink()
+    bag_dir.rmdir()
 
 
 class BagWriter:
@@ -33,7 +90,8 @@ class BagWriter:
     path : bag directory; must not exist unless `overwrite`.
     split_interval_s : wall time between file splits [s].
     chunk_size : uncompressed MCAP chunk size [bytes]; chunks are zstd-compressed.
-    overwrite : replace an existing bag directory.
+    overwrite : replace an existing bag directory, if it holds nothing but a bag
+        (:func:`check_replaceable`; BagError otherwise, nothing touched).
     provenance : MCAP metadata records written into every file, name -> {key: value}.
     custom_data : string pairs for metadata.yaml's custom_data (the writer adds
         SPLIT_INTERVAL_KEY).
@@ -47,10 +105,10 @@ class BagWriter:
         self.path = Path(path)
         if split_interval_s <= 0:
             raise BagError(f'split_interval_s must be > 0, got {split_interval_s}')
-        if self.path.exists():
+        if self.path.exists() or self.path.is_symlink():
             if not overwrite:
                 raise BagExistsError(f'bag {self.path} exists (pass overwrite=True to replace it)')
-            shutil.rmtree(self.path)
+            remove_bag(self.path)
         try:
             self.path.mkdir(parents=True)
         except OSError as exc:
