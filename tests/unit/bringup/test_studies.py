@@ -1,6 +1,6 @@
 """The studies: the paper's tables as data, the conclusions on the real rows, report and CLI.
 
-The conclusion tests run every row of Tables 2 and 3 (about 3 s warm) and check the
+The conclusion tests run every row of Tables 2 and 3 (seconds, warm) and check the
 paper's findings that hold on the nominal rigs, as ratios and grades that can fail.
 Where the paper's grades do not reproduce here, the test states the physical reason
 it checks instead (see the module docstrings of studies.sweep and the report).
