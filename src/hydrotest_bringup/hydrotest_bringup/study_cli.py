@@ -13,8 +13,10 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import TextIO
 
+from hydrotest_bringup.cli_common import VerbParser, call_verb
 from hydrotest_bringup.offline import History
 from hydrotest_bringup.plots import plot_history
+from hydrotest_bringup.progress import ProgressLine
 from hydrotest_bringup.studies.report import format_table, json_lines, run_title
 from hydrotest_bringup.studies.runner import RunResult, run_study
 from hydrotest_bringup.studies.sweep import (
@@ -30,24 +32,24 @@ from hydrotest_controller.variations import Side
 
 
 class ProgressBar:
-    """A one-line progress bar, redrawn in place on a text stream (stderr by default)."""
+    """A progress bar of ``total`` items on a text stream (stderr by default): redrawn in
+    place on a terminal, one line after the last item otherwise (a log, a pipe)."""
 
     WIDTH = 30
 
     def __init__(self, total: int, stream: TextIO | None = None) -> None:
         self.total = total
         self.done = 0
-        self.stream = sys.stderr if stream is None else stream
+        self.line = ProgressLine(stream)
 
     def advance(self, label: str) -> None:
-        """Count one item done and redraw, naming it; a newline after the last."""
+        """Count one item done, naming it; the line ends after the last."""
         self.done += 1
         filled = round(self.WIDTH * self.done / self.total)
-        self.stream.write(f'\r[{"#" * filled}{"." * (self.WIDTH - filled)}] '
-                          f'{self.done}/{self.total} {label:<24}')
+        self.line.update(f'[{"#" * filled}{"." * (self.WIDTH - filled)}] '
+                         f'{self.done}/{self.total} {label}')
         if self.done == self.total:
-            self.stream.write('\n')
-        self.stream.flush()
+            self.line.finish()
 
 
 def add_study_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -87,6 +89,8 @@ def add_study_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
 
 def _table(args: argparse.Namespace) -> int:
     rows = TABLES[args.table]
+    if args.plots is not None:  # an unusable directory fails now, not after the first run
+        args.plots.mkdir(parents=True, exist_ok=True)
     progress = ProgressBar(len(rows))
     side = Side(args.mismatch_side) if args.mismatch_side else None
 
@@ -119,10 +123,9 @@ def _sweep(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m hydrotest_bringup.study_cli table2 ...``: the verb on its own."""
-    parser = argparse.ArgumentParser(prog='hydrotest')
+    parser = VerbParser(prog='hydrotest')
     add_study_parser(parser.add_subparsers(dest='verb', required=True, metavar='VERB'))
-    args = parser.parse_args(['study', *(sys.argv[1:] if argv is None else argv)])
-    return int(args.func(args))
+    return call_verb(parser.parse_args(['study', *(sys.argv[1:] if argv is None else argv)]))
 
 
 if __name__ == '__main__':
