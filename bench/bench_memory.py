@@ -6,7 +6,7 @@ set's xyz bursts repeated every REPEAT_PERIOD_S, written as a signal-set file) a
 VmRSS and VmHWM (/proc/PID/status) of the `hydrotest up` process and of every node
 process it started, every `--interval-s`. Prints per process the RSS after warm-up
 (`--warmup-s` simulated seconds into the run), at the end of the run (the last sample
-before the runner prints its summary), the growth per simulated second in between, and
+while the plant's status said it was running), the growth per simulated second in between, and
 the peak (VmHWM, the kernel's high-water mark, which no sampling misses); for the
 `hydrotest up` process also the peak sampled while it grades the bag after the run.
 What is allocated at start for the whole test (a reference held in full) shows in the
@@ -90,18 +90,19 @@ def memory_kb(pid: int) -> tuple[int, int] | None:
     return int(values['VmRSS']), int(values['VmHWM'])
 
 
-def process_name(pid: int, root: int) -> str:
-    """'hydrotest up' for the runner, else the node's executable (lib/<pkg>/<exe>)."""
+def process_name(pid: int, root: int) -> str | None:
+    """'hydrotest up' for the runner, the node's executable (lib/<pkg>/<exe>) for a node
+    process, None for anything else (a helper a node runs)."""
     if pid == root:
         return 'hydrotest up'
     try:
         argv = Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
     except OSError:
-        return str(pid)
+        return None
     for arg in argv:
         if b'/lib/hydrotest_' in arg:
             return Path(arg.decode()).name
-    return Path(argv[0].decode()).name
+    return None
 
 
 @dataclass
@@ -171,16 +172,16 @@ def run_layout(layout: str, duration_s: float, warmup_s: float, interval_s: floa
         warmup_steps = round(warmup_s / DT_S)
         while proc.poll() is None:
             for pid in descendants(proc.pid):
-                mem = memory_kb(pid)
-                if mem is None:
+                name, mem = process_name(pid, proc.pid), memory_kb(pid)
+                if name is None or mem is None:
                     continue
-                track = tracks.setdefault(process_name(pid, proc.pid), Track())
+                track = tracks.setdefault(name, Track())
                 track.last, track.hwm = mem[0], max(track.hwm, mem[1])
                 if track.warmup is None and progress.step >= warmup_steps:
                     track.warmup = mem[0]
-                if not progress.run_done:  # the run's last sample: its end
+                if progress.total and progress.step < progress.total:  # running
                     track.end = mem[0]
-                elif pid == proc.pid:
+                elif progress.run_done and pid == proc.pid:
                     track.grading = max(track.grading, mem[0])
             time.sleep(interval_s)
         wall = time.monotonic() - start
@@ -192,6 +193,9 @@ def run_layout(layout: str, duration_s: float, warmup_s: float, interval_s: floa
                 (tmp / 'stderr.log').read_text(errors='replace').splitlines(True)[-15:]))
         else:
             print('  ' + '\n  '.join(x for x in progress.lines if x.startswith('tracking')))
+            said = [line for line in (tmp / 'stderr.log').read_text(errors='replace').splitlines()
+                    if re.search(r'supervisor|hold|stop|ERROR|WARN', line)]
+            print(''.join(f'  {line}\n' for line in said[:10]), end='')
         return proc.returncode
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -229,6 +233,7 @@ def main() -> int:
     parser.add_argument('--timeout-s', type=float, default=3600.0,
                         help="hydrotest up's --timeout-s [s]")
     args = parser.parse_args()
+    sys.stdout.reconfigure(line_buffering=True)   # figures as each layout ends
     warmup_s = args.warmup_s if args.warmup_s is not None else min(5.0, args.duration_s / 4)
     codes = [run_layout(layout, args.duration_s, warmup_s, args.interval_s, args.tmp_dir,
                         args.timeout_s) for layout in args.layout or LAYOUTS]
