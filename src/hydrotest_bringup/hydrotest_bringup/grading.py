@@ -168,40 +168,96 @@ def grade_run(times: np.ndarray, z1: np.ndarray, z1d: np.ndarray, z3: np.ndarray
     GradingError
         Wrong shapes, times not strictly increasing, or a reference that never moves.
     """
-    t = np.asarray(times, dtype=float)
-    z1, z1d, z3, z3d = (_series(name, a, t.size) for name, a in
-                        (('z1', z1), ('z1d', z1d), ('z3', z3), ('z3d', z3d)))
-    if t.ndim != 1 or t.size < 2 or not np.all(np.diff(t) > 0.0):
-        raise GradingError(f'times must be a strictly increasing (N,) array with N >= 2, got '
-                           f'shape {t.shape}')
-    lever = np.array([1.0, 1.0, 1.0, LEVER_ARM, LEVER_ARM, LEVER_ARM])
-    peak_ref = np.max(np.abs(z1d), axis=0)
-    size = lever * peak_ref
-    if not np.max(size) > 0.0:
-        raise GradingError('the reference position z1d is zero in every DOF: nothing to grade')
-    excited = size > EXCITED_FRACTION * np.max(size)
-    nan = np.full(6, np.nan)
-    e1 = z1 - z1d
-    tracking = np.where(excited, _rms(e1, t) / np.where(excited, peak_ref, 1.0), nan)
-    coupling = np.where(excited, nan, lever * np.max(np.abs(e1), axis=0) / np.max(size[excited]))
-    e3 = (z3 - z3d) * lever / G0
-    with np.errstate(divide='ignore', invalid='ignore'):
-        peak_db = np.where(excited, _db(np.max(np.abs(z3), axis=0), np.max(np.abs(z3d), axis=0)),
-                           nan)
-        rms_db = np.where(excited, _db(_rms(z3, t), _rms(z3d, t)), nan)
-    worst_tracking = _worst(tracking[excited])
-    worst_coupling = _worst(coupling[~excited]) if np.any(~excited) else 0.0
-    dbs = np.concatenate([peak_db[excited], rms_db[excited]])
-    worst_db = float(dbs[np.argmax(np.where(np.isnan(dbs), np.inf, np.abs(dbs)))])
-    return GradeResult(
-        excited=_frozen(excited), reference_peak=_frozen(size),
-        tracking_error=_frozen(tracking), coupling=_frozen(coupling),
-        acceleration_error_rms_g=_frozen(_rms(e3, t)),
-        acceleration_error_peak_g=_frozen(np.max(np.abs(e3), axis=0)),
-        acceleration_peak_db=_frozen(peak_db), acceleration_rms_db=_frozen(rms_db),
-        worst_tracking_error=worst_tracking, worst_coupling=worst_coupling,
-        worst_acceleration_db=worst_db, tracking_grade=grade(worst_tracking),
-        decoupling_grade=grade(worst_coupling), acceleration_band=band(worst_db))
+    run = RunGrader()
+    run.add(times, z1, z1d, z3, z3d)
+    return run.result()
+
+
+class RunGrader:
+    """:func:`grade_run` over a run given in consecutive blocks, in the memory of one block.
+
+    Every figure of the grading is a peak or a time integral, so the blocks are reduced to
+    per-DOF peaks and trapezoidal integrals of squares as they come (the trapezoid between
+    two blocks joins the last sample of one to the first of the next); a run of any length
+    is graded from a bag read once. ``add`` the blocks in time order, then ``result``.
+    """
+
+    def __init__(self) -> None:
+        zeros = np.zeros(6)
+        self.samples = 0
+        self._t0 = self._t_last = math.nan
+        self._last: np.ndarray | None = None   # squares (4, 6) of the last sample so far
+        self._integral = np.zeros((4, 6))      # int e1^2, e3^2, z3^2, z3d^2 dt
+        self._peak_ref = self._peak_e1 = self._peak_e3 = zeros
+        self._peak_z3 = self._peak_z3d = zeros
+
+    def add(self, times: np.ndarray, z1: np.ndarray, z1d: np.ndarray, z3: np.ndarray,
+            z3d: np.ndarray) -> None:
+        """Take the next block: arguments as for :func:`grade_run`, N >= 1, every time after
+        the previous block's (GradingError otherwise)."""
+        t = np.asarray(times, dtype=float)
+        z1, z1d, z3, z3d = (_series(name, a, t.size) for name, a in
+                            (('z1', z1), ('z1d', z1d), ('z3', z3), ('z3d', z3d)))
+        if t.ndim != 1 or t.size < 1 or not np.all(np.diff(t) > 0.0):
+            raise GradingError(f'times must be a strictly increasing (N,) array with N >= 2, '
+                               f'got shape {t.shape}')
+        if self.samples and not t[0] > self._t_last:
+            raise GradingError(f'a block starting at {t[0]} s follows one ending at '
+                               f'{self._t_last} s: blocks must come in time order')
+        e1 = z1 - z1d
+        e3 = (z3 - z3d) * _LEVER / G0
+        squares = np.stack([e1 * e1, e3 * e3, z3 * z3, z3d * z3d])     # (4, N, 6)
+        if self._last is not None:   # the trapezoid from the previous block's last sample
+            squares = np.concatenate([self._last[:, None], squares], axis=1)
+            t = np.concatenate([[self._t_last], t])
+        self._integral = self._integral + np.sum(
+            0.5 * (squares[:, 1:] + squares[:, :-1]) * np.diff(t)[None, :, None], axis=1)
+        self._last = squares[:, -1].copy()
+        self._t0 = t[0] if not self.samples else self._t0
+        self._t_last = t[-1]
+        self.samples += z1.shape[0]
+        self._peak_ref = np.maximum(self._peak_ref, np.max(np.abs(z1d), axis=0))
+        self._peak_e1 = np.maximum(self._peak_e1, np.max(np.abs(e1), axis=0))
+        self._peak_e3 = np.maximum(self._peak_e3, np.max(np.abs(e3), axis=0))
+        self._peak_z3 = np.maximum(self._peak_z3, np.max(np.abs(z3), axis=0))
+        self._peak_z3d = np.maximum(self._peak_z3d, np.max(np.abs(z3d), axis=0))
+
+    def result(self) -> GradeResult:
+        """The grading of everything added (GradingError if fewer than 2 samples or a
+        reference that never moves)."""
+        if self.samples < 2:
+            raise GradingError(f'times must be a strictly increasing (N,) array with N >= 2, '
+                               f'got {self.samples} samples')
+        rms_e1, rms_e3, rms_z3, rms_z3d = np.sqrt(self._integral / (self._t_last - self._t0))
+        peak_ref = self._peak_ref
+        size = _LEVER * peak_ref
+        if not np.max(size) > 0.0:
+            raise GradingError('the reference position z1d is zero in every DOF: nothing to '
+                               'grade')
+        excited = size > EXCITED_FRACTION * np.max(size)
+        nan = np.full(6, np.nan)
+        tracking = np.where(excited, rms_e1 / np.where(excited, peak_ref, 1.0), nan)
+        coupling = np.where(excited, nan, _LEVER * self._peak_e1 / np.max(size[excited]))
+        with np.errstate(divide='ignore', invalid='ignore'):
+            peak_db = np.where(excited, _db(self._peak_z3, self._peak_z3d), nan)
+            rms_db = np.where(excited, _db(rms_z3, rms_z3d), nan)
+        worst_tracking = _worst(tracking[excited])
+        worst_coupling = _worst(coupling[~excited]) if np.any(~excited) else 0.0
+        dbs = np.concatenate([peak_db[excited], rms_db[excited]])
+        worst_db = float(dbs[np.argmax(np.where(np.isnan(dbs), np.inf, np.abs(dbs)))])
+        return GradeResult(
+            excited=_frozen(excited), reference_peak=_frozen(size),
+            tracking_error=_frozen(tracking), coupling=_frozen(coupling),
+            acceleration_error_rms_g=_frozen(rms_e3),
+            acceleration_error_peak_g=_frozen(self._peak_e3.copy()),
+            acceleration_peak_db=_frozen(peak_db), acceleration_rms_db=_frozen(rms_db),
+            worst_tracking_error=worst_tracking, worst_coupling=worst_coupling,
+            worst_acceleration_db=worst_db, tracking_grade=grade(worst_tracking),
+            decoupling_grade=grade(worst_coupling), acceleration_band=band(worst_db))
+
+
+_LEVER = np.array([1.0, 1.0, 1.0, LEVER_ARM, LEVER_ARM, LEVER_ARM])
+"""Displacement equivalent per DOF [m/m, m/rad] (rotations at LEVER_ARM)."""
 
 
 def _series(name: str, a: np.ndarray, n: int) -> np.ndarray:
@@ -209,13 +265,6 @@ def _series(name: str, a: np.ndarray, n: int) -> np.ndarray:
     if out.shape != (n, 6):
         raise GradingError(f'{name} must have shape ({n}, 6) like times, got {out.shape}')
     return out
-
-
-def _rms(x: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Time-average RMS per column: sqrt(int x^2 dt / (t_N - t_0)), trapezoidal, (N, 6) -> (6,)."""
-    x2 = x * x
-    integral = np.sum(0.5 * (x2[1:] + x2[:-1]) * np.diff(t)[:, None], axis=0)
-    return np.asarray(np.sqrt(integral / (t[-1] - t[0])))
 
 
 def _db(response: np.ndarray, reference: np.ndarray) -> np.ndarray:

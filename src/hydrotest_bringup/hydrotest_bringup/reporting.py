@@ -2,11 +2,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
-from hydrotest_bringup.bag.history import RunHistory, read_history
-from hydrotest_bringup.grading import GradeResult, grade_run
+from hydrotest_bringup.bag.history import RunHistory, iter_history
+from hydrotest_bringup.grading import GradeResult, RunGrader, grade_run
 
 DOF_NAMES = ('x', 'y', 'z', 'phi', 'theta', 'psi')
 
@@ -36,10 +37,28 @@ def grade_history(h: RunHistory) -> GradeResult:
     return grade_run(h.times, h.z1, h.reference[:, 0], h.z3, h.reference[:, 2])
 
 
+class BagGrades(NamedTuple):
+    """The grading of a recorded run, and what it graded."""
+
+    result: GradeResult
+    steps: int        # TableStates graded
+    saturated: int    # of their commands, the saturated ones
+
+
+def grade_bag(bag: str | Path, block_steps: int | None = None) -> BagGrades:
+    """Grade the run in `bag`, read once block by block (hydrotest_bringup.bag.history;
+    `block_steps` rows each): the memory of a block, whatever the length of the run."""
+    grader, steps, saturated = RunGrader(), 0, 0
+    for h in iter_history(bag, block_steps):
+        grader.add(h.times, h.z1, h.reference[:, 0], h.z3, h.reference[:, 2])
+        steps += h.steps.size
+        saturated += int(np.sum(h.saturated))
+    return BagGrades(grader.result(), steps, saturated)
+
+
 def print_bag_grades(bag: str | Path) -> GradeResult:
-    """Print (and return) the grades of the run in `bag`."""
-    h = read_history(bag)
-    result = grade_history(h)
-    print(f'{bag}: {h.steps.size} steps, {int(np.sum(h.saturated))} saturated commands')
-    print(format_grades(result))
-    return result
+    """Print (and return) the grades of the run in `bag` (streamed: :func:`grade_bag`)."""
+    grades = grade_bag(bag)
+    print(f'{bag}: {grades.steps} steps, {grades.saturated} saturated commands')
+    print(format_grades(grades.result))
+    return grades.result

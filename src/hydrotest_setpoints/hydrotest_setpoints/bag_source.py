@@ -17,6 +17,13 @@ SETPOINT = '/hydrotest/setpoint'
 SETPOINT_CHUNK = '/hydrotest/setpoint_chunk'
 
 
+def chunk_samples(chunk) -> np.ndarray:
+    """The samples of a deserialized SetpointChunk as (count, 4, 6): position, velocity,
+    acceleration, jerk per step."""
+    return np.stack([np.asarray(a, dtype=float).reshape(-1, 6) for a in
+                     (chunk.position, chunk.velocity, chunk.acceleration, chunk.jerk)], axis=1)
+
+
 def reference_from_messages(chunks: list, setpoints: dict[int, object],
                             where: str) -> tuple[np.ndarray, float]:
     """(reference (n, 4, 6), dt [s]) from deserialized SetpointChunk or Setpoint messages.
@@ -28,9 +35,7 @@ def reference_from_messages(chunks: list, setpoints: dict[int, object],
         total = int(chunks[0].total_steps)
         reference = np.full((total, 4, 6), np.nan)
         for c in chunks:
-            block = np.stack([np.asarray(a, dtype=float).reshape(-1, 6) for a in
-                              (c.position, c.velocity, c.acceleration, c.jerk)], axis=1)
-            reference[c.start_step:c.start_step + c.count] = block
+            reference[c.start_step:c.start_step + c.count] = chunk_samples(c)
         if np.isnan(reference).any():
             raise PlaybackFileError(f'{where}: the recorded setpoint chunks leave gaps')
         return reference, float(chunks[0].dt)

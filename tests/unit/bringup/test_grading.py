@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -15,7 +17,9 @@ from hydrotest_bringup.grading import (
     LEVER_ARM,
     Band,
     Grade,
+    GradeResult,
     GradingError,
+    RunGrader,
     band,
     grade,
     grade_run,
@@ -179,3 +183,59 @@ def test_bad_inputs(times, z1d, match):
     z = np.ones((times.size, 6))
     with pytest.raises(GradingError, match=match):
         grade_run(times, z, z1d, z, z)
+
+
+def test_a_run_graded_in_blocks_grades_as_the_whole():
+    """RunGrader: the trapezoids across block boundaries included, the figures agree with
+    grade_run of the whole run to round-off, for uneven blocks and uneven sampling."""
+    rng = np.random.default_rng(7)
+    t = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0.0, 1.0, 5000)]))
+    z1d = np.zeros((t.size, 6))
+    z1d[:, X], z1d[:, PHI] = 2e-3 * np.sin(2 * np.pi * 5 * t), 1e-3 * np.cos(2 * np.pi * 3 * t)
+    z1 = z1d * 1.03 + 1e-6 * rng.normal(size=z1d.shape)
+    z3d = -(2 * np.pi * 5.0) ** 2 * z1d
+    z3 = z3d * 0.97 + 1e-3 * rng.normal(size=z3d.shape)
+    whole = grade_run(t, z1, z1d, z3, z3d)
+    grader = RunGrader()
+    cuts = [0, 1, 2, 700, 2500, 2501, 4999, t.size]
+    for a, b in itertools.pairwise(cuts):
+        grader.add(t[a:b], z1[a:b], z1d[a:b], z3[a:b], z3d[a:b])
+    blocks = grader.result()
+    for field in dataclasses.fields(GradeResult):
+        ours, theirs = getattr(blocks, field.name), getattr(whole, field.name)
+        if isinstance(theirs, np.ndarray) and theirs.dtype.kind == 'f':
+            np.testing.assert_allclose(ours, theirs, rtol=1e-12, atol=0, err_msg=field.name)
+        elif isinstance(theirs, float):
+            assert ours == pytest.approx(theirs, rel=1e-12), field.name
+        else:
+            assert np.array_equal(ours, theirs), field.name
+
+
+def test_blocks_out_of_time_order_are_refused():
+    grader = RunGrader()
+    z = np.ones((T.size, 6))
+    grader.add(T, z, z, z, z)
+    with pytest.raises(GradingError, match='blocks must come in time order'):
+        grader.add(T[-2:], z[:2], z[:2], z[:2], z[:2])
+
+
+def test_grading_a_long_run_in_blocks_needs_the_memory_of_a_block():
+    """Peak traced memory of RunGrader over 2e6 samples in blocks of 2e4 is that of one
+    block, not of the run (which alone would take 2e6 x 4 x 6 x 8 B = 384 MB)."""
+    block = 20_000
+    t0 = np.arange(block) * 1e-4
+    z1d = np.zeros((block, 6))
+    z1d[:, Z] = 1e-3 * np.sin(2 * np.pi * 20 * t0)
+    grader = RunGrader()
+    tracemalloc.start()
+    try:
+        for k in range(100):
+            grader.add(t0 + k * block * 1e-4, 1.01 * z1d, z1d, z1d, z1d)
+            if k == 0:
+                first_block_peak = tracemalloc.get_traced_memory()[1]
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert grader.samples == 2_000_000
+    assert grader.result().tracking_error[Z] == pytest.approx(0.01 / np.sqrt(2), rel=1e-6)
+    assert peak < 1.5 * first_block_peak, (first_block_peak, peak)

@@ -1,18 +1,38 @@
-"""Read a recorded run back as arrays keyed by step (for grading, reports and replay checks)."""
+"""Read a recorded run back as arrays keyed by step (for grading, reports and replay checks).
+
+The bag is read once, in log-time order, and joined by step as it goes: every TableState
+with the reference sample of its step (from the SetpointChunks, or from the per-step
+Setpoints where no chunk was recorded) and with its ValveCommand. :func:`iter_history`
+yields the run in blocks of rows and holds only the reference still ahead of the states
+and the states still waiting for theirs: the reference is published ahead of the states
+(a lead, or all at the start in bags recorded before issue 12), and a command comes with
+its state or soon after (COMMAND_WAIT_STEPS), so a run of any length is graded in
+bounded memory (hydrotest_bringup.reporting.grade_bag). The reader goes through the
+bag's files in turn, each in log-time order, so nothing here relies on log times.
+:func:`read_history` joins the blocks into one RunHistory, the memory of the whole run
+(plots, checks).
+"""
 from __future__ import annotations
 
-from dataclasses import dataclass
+import collections
+from collections.abc import Iterator
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
 from rosbags.highlevel import AnyReader
 
 from hydrotest_bringup.errors import BagError
-from hydrotest_setpoints.bag_source import SETPOINT, SETPOINT_CHUNK, reference_from_messages
-from hydrotest_setpoints.errors import PlaybackFileError
+from hydrotest_model.reference_window import ReferenceWindow
+from hydrotest_setpoints.bag_source import SETPOINT, SETPOINT_CHUNK, chunk_samples
 
 TABLE_STATE = '/hydrotest/table_state'
 VALVE_COMMAND = '/hydrotest/valve_command'
+BLOCK_STEPS = 2000
+"""Rows per block of :func:`iter_history` (a block forms from about 6 MB of messages)."""
+COMMAND_WAIT_STEPS = 1000
+"""A state waits for its ValveCommand until the bag has states this many steps later (a
+command that comes later still is not joined: NaN, as for one never recorded)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -34,50 +54,125 @@ class RunHistory:
 
 
 def read_history(bag: str | Path) -> RunHistory:
-    """The run recorded in `bag` (a rosbag2 directory or a bare .mcap).
+    """The run recorded in `bag` (a rosbag2 directory or a bare .mcap), whole.
 
     The reference comes from the SetpointChunks (the complete signal) or, if those
-    were not recorded, from the per-step Setpoints (hydrotest_setpoints.bag_source).
+    were not recorded, from the per-step Setpoints.
+    """
+    blocks = list(iter_history(bag))
+    return RunHistory(**{f.name: np.concatenate([getattr(b, f.name) for b in blocks])
+                         for f in fields(RunHistory)})
+
+
+def iter_history(bag: str | Path, block_steps: int | None = None) -> Iterator[RunHistory]:
+    """The run recorded in `bag` as consecutive RunHistory blocks of `block_steps` rows
+    (default BLOCK_STEPS; the last block shorter), read once (module docstring). A
+    TableState whose step is not after the previous one (a state the plant re-sent while
+    it waited) is taken once.
+
+    Raises
+    ------
+    BagError
+        No TableState, no reference recorded, or a state without its step's reference.
     """
     bag = Path(bag)
-    states, commands, setpoints, chunks = {}, {}, {}, []
     with AnyReader([bag]) as reader:
-        wanted = [c for c in reader.connections
-                  if c.topic in (TABLE_STATE, VALVE_COMMAND, SETPOINT, SETPOINT_CHUNK)]
+        recorded = {c.topic for c in reader.connections if c.msgcount}
+        if TABLE_STATE not in recorded:
+            raise BagError(f'{bag}: no {TABLE_STATE} messages')
+        if not recorded & {SETPOINT, SETPOINT_CHUNK}:
+            raise BagError(f'{bag}: neither {SETPOINT_CHUNK} nor {SETPOINT} recorded')
+        source = SETPOINT_CHUNK if SETPOINT_CHUNK in recorded else SETPOINT
+        join = _StepJoin(str(bag), block_steps or BLOCK_STEPS)
+        wanted = [c for c in reader.connections if c.topic in (TABLE_STATE, VALVE_COMMAND,
+                                                               source)]
         for conn, _, raw in reader.messages(connections=wanted):
-            msg = reader.deserialize(raw, conn.msgtype)
-            if conn.topic == TABLE_STATE:
-                states[msg.step] = msg
-            elif conn.topic == VALVE_COMMAND:
-                commands[msg.step] = msg
-            elif conn.topic == SETPOINT:
-                setpoints[msg.step] = msg
-            else:
-                chunks.append(msg)
-    if not states:
-        raise BagError(f'{bag}: no {TABLE_STATE} messages')
-    steps = np.array(sorted(states))
-    rows = [states[k] for k in steps]
-    n_act = len(rows[0].pressure)
-    command = np.full((steps.size, n_act), np.nan)
-    saturated = np.zeros(steps.size, dtype=bool)
-    for i, k in enumerate(steps):
-        if k in commands:
-            command[i] = commands[k].command
-            saturated[i] = commands[k].saturated
-    return RunHistory(
-        steps=steps,
-        times=np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in rows]),
-        z1=np.array([m.position for m in rows]), z2=np.array([m.velocity for m in rows]),
-        z3=np.array([m.acceleration for m in rows]),
-        pressure=np.array([m.pressure for m in rows]),
-        reference=_reference(bag, steps, chunks, setpoints), command=command,
-        saturated=saturated)
+            yield from join.add(conn.topic, reader.deserialize(raw, conn.msgtype))
+    yield from join.finish()
 
 
-def _reference(bag: Path, steps: np.ndarray, chunks: list, setpoints: dict) -> np.ndarray:
-    try:
-        signal, _ = reference_from_messages(chunks, setpoints, str(bag))
-    except PlaybackFileError as exc:
-        raise BagError(str(exc)) from exc
-    return signal[np.minimum(steps, signal.shape[0] - 1)]
+class _StepJoin:
+    """TableStates joined with their step's reference sample and ValveCommand, in order."""
+
+    def __init__(self, where: str, block_steps: int) -> None:
+        self.where = where
+        self.block_steps = block_steps
+        self.reference = ReferenceWindow()
+        self.last_reference_step = -1      # of the per-step Setpoints
+        self.pending: collections.deque = collections.deque()   # states, by step
+        self.commands: dict[int, object] = {}
+        self.last_state_step = self.last_row_step = -1
+        self.rows: list[tuple[object, np.ndarray, object]] = []
+
+    def add(self, topic: str, msg) -> Iterator[RunHistory]:
+        """Take one message; yield the blocks it completes."""
+        if topic == TABLE_STATE:
+            if msg.step > self.last_state_step:
+                self.pending.append(msg)
+                self.last_state_step = msg.step
+        elif topic == VALVE_COMMAND:
+            if msg.step > self.last_row_step:
+                self.commands[msg.step] = msg
+        elif topic == SETPOINT_CHUNK:
+            self.reference.total_steps = int(msg.total_steps)
+            self.reference.add(int(msg.start_step), chunk_samples(msg))
+        else:
+            self.reference.add(msg.step, np.array([[msg.position, msg.velocity,
+                                                    msg.acceleration, msg.jerk]]))
+            self.last_reference_step = max(self.last_reference_step, msg.step)
+        return self._rows(final=False)
+
+    def finish(self) -> Iterator[RunHistory]:
+        """The rows still pending and the last block."""
+        yield from self._rows(final=True)
+        if self.rows:
+            yield self._block()
+
+    def _rows(self, final: bool) -> Iterator[RunHistory]:
+        """Join the pending states whose reference is in and whose command is in or no
+        longer expected (COMMAND_WAIT_STEPS); at the end of the bag all."""
+        while self.pending:
+            state = self.pending[0]
+            step = state.step
+            if (not final and step not in self.commands
+                    and self.last_state_step < step + COMMAND_WAIT_STEPS):
+                return
+            ref = self.reference.row(step)
+            if ref is None:
+                if not final:
+                    return
+                ref = self._past_the_end(step)
+            self.pending.popleft()
+            self.rows.append((state, ref, self.commands.pop(step, None)))
+            self.last_row_step = step
+            self.reference.release(step)
+            if len(self.rows) >= self.block_steps:
+                yield self._block()
+
+    def _past_the_end(self, step: int) -> np.ndarray:
+        """The reference of a state past the last per-step Setpoint: the last sample."""
+        last = self.reference.row(self.last_reference_step)
+        if step <= self.last_reference_step or last is None:
+            raise BagError(f'{self.where}: no recorded reference for step {step} (the '
+                           f'recorded setpoint chunks or Setpoints leave gaps)')
+        return last
+
+    def _block(self) -> RunHistory:
+        states, reference, commands = zip(*self.rows, strict=True)
+        self.rows = []
+        self.commands = {k: c for k, c in self.commands.items() if k > self.last_row_step}
+        n_act = len(states[0].pressure)
+        command = np.full((len(states), n_act), np.nan)
+        saturated = np.zeros(len(states), dtype=bool)
+        for i, c in enumerate(commands):
+            if c is not None:
+                command[i], saturated[i] = c.command, c.saturated
+        return RunHistory(
+            steps=np.array([m.step for m in states]),
+            times=np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                            for m in states]),
+            z1=np.array([m.position for m in states]),
+            z2=np.array([m.velocity for m in states]),
+            z3=np.array([m.acceleration for m in states]),
+            pressure=np.array([m.pressure for m in states]),
+            reference=np.array(reference), command=command, saturated=saturated)
