@@ -42,6 +42,8 @@ rows of :func:`actuator_motion` are not the exact actuator acceleration and jerk
 """
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING, NamedTuple
@@ -231,6 +233,23 @@ def envelope_violations(rig: Rig, reference: np.ndarray, *,
     return sorted(found, key=lambda v: v.step)
 
 
+def merged_violations(pieces: Iterable[list[Violation]]) -> list[Violation]:
+    """The violations of a reference checked in consecutive pieces (in step order), as
+    :func:`envelope_violations` lists them for the whole: one per check and subject, with
+    the first step and its value, the largest peak and the total count; only the
+    non-finite entries if there is any."""
+    merged: dict[tuple[Check, str], Violation] = {}
+    for found in pieces:
+        for v in found:
+            first = merged.get((v.check, v.subject))
+            merged[(v.check, v.subject)] = v if first is None else dataclasses.replace(
+                first, peak=max(first.peak, v.peak), count=first.count + v.count)
+    out = list(merged.values())
+    if any(v.check is Check.FINITE for v in out):
+        out = [v for v in out if v.check is Check.FINITE]
+    return sorted(out, key=lambda v: v.step)
+
+
 def require_within_envelope(rig: Rig, reference: np.ndarray, *, start_step: int = 0) -> None:
     """:func:`envelope_violations`, raising if there is any.
 
@@ -239,7 +258,25 @@ def require_within_envelope(rig: Rig, reference: np.ndarray, *, start_step: int 
     EnvelopeError
         Listing the first :data:`LISTED_VIOLATIONS` violations (all in ``.violations``).
     """
-    found = envelope_violations(rig, reference, start_step=start_step)
+    _raise_if_any(rig, envelope_violations(rig, reference, start_step=start_step))
+
+
+def require_blocks_within_envelope(rig: Rig,
+                                   blocks: Iterable[tuple[int, np.ndarray]]) -> None:
+    """:func:`require_within_envelope` of a reference given as consecutive (start step,
+    (n, 4, 6) block) pieces in step order: the same check and message, in the memory of
+    one block (a long test is never held whole).
+
+    Raises
+    ------
+    EnvelopeError
+        As require_within_envelope for the whole reference.
+    """
+    _raise_if_any(rig, merged_violations(envelope_violations(rig, block, start_step=start)
+                                         for start, block in blocks))
+
+
+def _raise_if_any(rig: Rig, found: list[Violation]) -> None:
     if found:
         lines = [f'  - {v}' for v in found[:LISTED_VIOLATIONS]]
         if len(found) > LISTED_VIOLATIONS:

@@ -13,7 +13,9 @@ from hydrotest_model.envelope import (
     actuator_limits,
     actuator_motion,
     envelope_violations,
+    merged_violations,
     no_load_speed,
+    require_blocks_within_envelope,
     require_within_envelope,
 )
 from hydrotest_setpoints import load_signal_set, sample, signal_set_path
@@ -189,3 +191,38 @@ def test_a_reference_of_the_wrong_shape_raises(rig_l8, ref):
 
 def test_an_empty_reference_is_within_the_envelope(rig_l8):
     assert envelope_violations(rig_l8, np.zeros((0, 4, 6))) == []
+
+
+def _in_blocks(ref: np.ndarray, size: int):
+    return ((start, ref[start:start + size]) for start in range(0, ref.shape[0], size))
+
+
+@pytest.mark.parametrize('size', [1, 333, 2500, 100_000])
+def test_a_reference_checked_in_blocks_gives_the_violations_of_the_whole(rig_l8, size):
+    """Blocks of any size: the same list as for the whole array (first step and value,
+    peak, count per actuator and check) and the same error message."""
+    ref, _ = sine(2, 0.3, 1.0, 1.0)   # beyond stroke and speed in z and y
+    ref[:, :, 1] = ref[:, :, 2]
+    ref[4321, 3, 2] = 1e8             # and a jerk spike
+    whole = envelope_violations(rig_l8, ref)
+    pieces = merged_violations(envelope_violations(rig_l8, block, start_step=start)
+                               for start, block in _in_blocks(ref, size))
+    assert pieces == whole and len(whole) == 16
+    with pytest.raises(EnvelopeError) as one:
+        require_within_envelope(rig_l8, ref)
+    with pytest.raises(EnvelopeError) as blocks:
+        require_blocks_within_envelope(rig_l8, _in_blocks(ref, size))
+    assert str(blocks.value) == str(one.value)
+
+
+def test_a_non_finite_block_leaves_only_the_non_finite_entries(rig_l8):
+    ref, _ = sine(2, 0.3, 1.0, 1.0)
+    ref[7000, 1, 2] = np.nan          # in the fourth block of 2000; the others are beyond
+    found = merged_violations(envelope_violations(rig_l8, block, start_step=start)
+                              for start, block in _in_blocks(ref, 2000))
+    assert [str(v) for v in found] == [str(v) for v in envelope_violations(rig_l8, ref)]
+    assert [(v.check, v.step, v.count) for v in found] == [(Check.FINITE, 7000, 1)]
+
+
+def test_shipped_signals_checked_in_blocks_pass(rig_l8):
+    require_blocks_within_envelope(rig_l8, _in_blocks(node_reference('standard'), 1000))
