@@ -25,6 +25,7 @@ bench: setup
 	@$(IN_ENV) python bench/bench_offline.py
 	@$(IN_ENV) python bench/bench_roundtrip.py
 	@$(IN_ENV) python bench/bench_bag_writer.py
+	@$(IN_ENV) python bench/bench_memory.py
 
 # The small recorded run the replay tests use (regenerate after a model change).
 reference-bag: setup

@@ -62,7 +62,8 @@ REST_SPEED = 5e-5          # m/s and rad/s: the speed falls through it ~0.3 s af
 REST_FOR_S = 1.0           # ... without a break for this long (1000 steps)
 REST_WITHIN_S = 30.0       # wall time from the arm (measured 2-3 s)
 DURATION_S = '100.0'       # rig time of the test signal at 1 kHz wall time, longer than
-TOTAL_STEPS = '100000'     # a scenario (the reference is 100 chunks, 19 MB)
+LEAD_STEPS = 10_000        # a scenario; the setpoint node streams its 100 chunks 10 ahead
+                           # of the plant's /clock (lead_chunks x chunk_steps)
 DT_S = '0.001'             # one step per tick of the 1 kHz wall timer
 HOME = resolve_rig('nominal_l8').x1_home
 class NodeDiedError(AssertionError):
@@ -185,11 +186,11 @@ def _setpoints(processes, subscribers: int = 2) -> Node:
                                              '-p', f'expected_subscribers:={subscribers}'))
 
 
-def _whole_reference(watch: Watch, after: float, what: str) -> dict:
-    """The first controller status after `after` that has the whole reference."""
+def _reference_ahead(watch: Watch, after: float, what: str) -> dict:
+    """The first controller status after `after` that holds a lead window of reference."""
     return watch.wait_for('status', after, 120, what,
                           lambda r: r['name'] == 'hydrotest: controller'
-                          and r['values']['reference_steps'] == TOTAL_STEPS)
+                          and int(r['values']['reference_steps']) >= LEAD_STEPS)
 
 
 def _kill(node: Node) -> float:
@@ -220,14 +221,14 @@ def _at_rest(state: dict) -> bool:
 
 def _controller_with_reference(processes, tmp_path) -> tuple[Watch, list[Node], Node]:
     """Controller, setpoints and watcher; (watch, nodes, controller) once the controller
-    holds the whole reference. A plant started together with them runs from its first chunk
-    on while the controller still checks the burst of chunks (~3 ms each) and answers late:
-    a start-up watchdog trip that is not what these tests are about."""
+    holds the reference's first lead window. A plant started together with them runs from
+    its first chunk on while the controller still checks the burst of chunks (~3 ms each)
+    and answers late: a start-up watchdog trip that is not what these tests are about."""
     controller = _controller(processes)
     nodes = [controller, _setpoints(processes, subscribers=1)]
     watch = Watch(processes.start_node_script('restart_watch', '50'), nodes,
                   tmp_path / 'watch.jsonl')
-    _whole_reference(watch, 0.0, 'the reference in the controller')
+    _reference_ahead(watch, 0.0, 'the reference in the controller')
     return watch, nodes, controller
 
 
@@ -290,7 +291,7 @@ def test_a_killed_controller_stops_the_rig_until_it_is_re_armed(processes, tmp_p
     restarted_at = time.monotonic()
     controller = _controller(processes)
     nodes.append(controller)
-    _whole_reference(watch, restarted_at, 'the reference in the new controller')
+    _reference_ahead(watch, restarted_at, 'the reference in the new controller')
     first = watch.wait_for('command', restarted_at, 10, 'a command of the new controller')
     watch.sleep(1.0)
     seen_at = time.monotonic()

@@ -10,7 +10,8 @@ nodes' own checks in the calling process first, on exactly the parameters
 - every value against the node's declared type and range (its ``PARAMS``);
 - the plant's configuration (time mode, the rig file with all its validation, limits);
 - the controller's case;
-- the reference: signal set file, signal name, test length, the rig's envelope;
+- the reference: signal set file, signal name, test length, the rig's envelope (block
+  by block, as the setpoint node checks it);
 - the bag directory (exists without ``--overwrite``).
 
 Each failure is one :class:`PreflightError`, one line, naming the file and key (or the
@@ -38,7 +39,7 @@ from hydrotest_controller.cases import Case
 from hydrotest_plant.config import plant_config
 from hydrotest_ros.parameter_sources import ParameterFileError, Source, parameter_sources
 from hydrotest_ros.parameters import ParameterError, did_you_mean
-from hydrotest_setpoints.setpoint_node import checked_reference, reference_samples
+from hydrotest_setpoints.setpoint_node import checked_reference, reference_source
 
 NODE_MODULES = {
     PLANT: 'hydrotest_plant.plant_node',
@@ -71,7 +72,7 @@ def preflight(cfg: GraphConfig) -> None:
                              f'{", ".join(Case.__members__)}')
     try:
         plant_config(values[PLANT])
-        checked_reference(values[SETPOINTS], reference_samples(values[SETPOINTS]))
+        checked_reference(values[SETPOINTS], reference_source(values[SETPOINTS]))
     except (ValueError, LookupError, OSError) as exc:  # the nodes' CONFIG_ERRORS
         raise PreflightError(' '.join(str(exc).split())) from None
 

@@ -30,14 +30,23 @@ CONTROL_QOS = QoSProfile(
 )
 """QoS of table_state, actuator_state, valve_command and setpoint."""
 
+CHUNK_HISTORY_DEPTH = 32
+"""SetpointChunks the publisher keeps for late readers (and a reader queues): the setpoint
+node's lead window (lead_chunks, at most CHUNK_HISTORY_DEPTH - 2) plus the chunk the plant
+is in and the one before (hydrotest_setpoints.setpoint_node)."""
+
 CHUNK_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_ALL,
-    depth=CONTROL_QUEUE_DEPTH,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=CHUNK_HISTORY_DEPTH,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
-"""QoS of setpoint_chunk: the test definition is latched (transient local), so that a
-controller or plant restarted during a run gets the whole reference again. Volatile
+"""QoS of setpoint_chunk: the reference is latched (transient local) with a bounded history:
+the setpoint node publishes a chunk only when the plant's /clock brings it within its lead
+window, so the newest CHUNK_HISTORY_DEPTH chunks hold the part of the test from the plant's
+step on, and a controller or plant restarted during a run gets that part again (KEEP_ALL
+kept the whole test in the publisher, for ever). Reliable: with the lead smaller than the
+depth, no reader that keeps up with the plant falls behind by a whole history. Volatile
 readers (the recorder) match it too and get the chunks published after they joined."""
 
 TOPIC_TYPES = {
