@@ -1,7 +1,8 @@
 """`hydrotest_controller controller`: answers every TableState with a ValveCommand.
 
 Event-driven: the controller never runs a clock of its own. It keeps the reference
-received as SetpointChunks (keyed by step) and, for the TableState of step k,
+received as SetpointChunks (keyed by step; from the step it answers on, the chunks behind
+it released: hydrotest_model.reference_window) and, for the TableState of step k,
 evaluates the compiled law of the configured case with the setpoint of step k and
 publishes the ValveCommand of step k (stamp copied). A state whose setpoint has
 not arrived yet waits in order until it has; past the end of the signal the last
@@ -37,6 +38,7 @@ from hydrotest_controller.gains import Gains
 from hydrotest_controller.hold import HoldError, HoldTrajectory
 from hydrotest_controller.laws import ControlLaw
 from hydrotest_model.envelope import envelope_violations
+from hydrotest_model.reference_window import ReferenceWindow
 from hydrotest_model.rig import resolve_rig
 from hydrotest_msgs.msg import SetpointChunk, TableState, ValveCommand
 from hydrotest_ros import cdr
@@ -107,11 +109,9 @@ class ControllerNode(Node):
         self._command_out = cdr.Encoder(cdr.VALVE_COMMAND, {'command': n})
         self._warm_up()
         self._reset_run()
-        self._reference: np.ndarray | None = None   # (total_steps, 4, 6)
+        self._reference = ReferenceWindow()         # (count, 4, 6) blocks by first step
         self._dt = 0.0
-        self._available = 0                         # steps 0 .. _available - 1 received
         self._hold_from: int | None = None          # first step of a rejected chunk
-        self._chunks: dict[int, np.ndarray] = {}    # out-of-order chunks by start step
         self._answered = self._rejected_states = self._rejected_chunks = 0
         self._faults = FaultLog(self.get_logger().error)
         self._last_fault_status = 0.0
@@ -163,28 +163,23 @@ class ControllerNode(Node):
             self._fault('chunk', f'rejected setpoint chunk at step {start}: {exc}; holding from '
                         f'there')
             self._hold_from = start if self._hold_from is None else min(self._hold_from, start)
-            if self._reference is None:
-                self._reference = np.zeros((max(total, start + 1), 4, 6))
-                self._reference[:, 0] = self._home
         else:
-            if self._reference is None:
-                self._reference = np.zeros((total, 4, 6))
-                self._dt = float(chunk.dt)
-            self._chunks[start] = block
-            while self._available in self._chunks:
-                block = self._chunks.pop(self._available)
-                self._reference[self._available:self._available + block.shape[0]] = block
-                self._available += block.shape[0]
+            if self._reference.total_steps is None:
+                self._reference.total_steps, self._dt = total, float(chunk.dt)
+            self._reference.add(start, block)
+        # keep the step before the oldest unanswered state on (a hold freezes that one)
+        oldest = self._pending[0]['step'] if self._pending else self._last_step + 1
+        self._reference.release(oldest - 1)
         while self._pending and self._ready(self._pending[0]['step']):
             self._answer(self._pending.popleft())
 
     def _chunk_block(self, chunk: SetpointChunk, start: int, total: int) -> np.ndarray:
         """The chunk as (count, 4, 6), or ValueError saying what is wrong with it."""
         block = setpoint_block(chunk)
-        if self._reference is not None and (total != self._reference.shape[0]
-                                            or chunk.dt != self._dt):
+        first_total = self._reference.total_steps
+        if first_total is not None and (total != first_total or chunk.dt != self._dt):
             raise ValueError(f'total_steps {total}, dt {chunk.dt} differ from the first chunk '
-                             f'({self._reference.shape[0]}, {self._dt})')
+                             f'({first_total}, {self._dt})')
         if not (np.isfinite(chunk.dt) and chunk.dt > 0.0):
             raise ValueError(f'dt {chunk.dt} s must be finite and > 0')
         violations = envelope_violations(self.law.rig, block, start_step=start)
@@ -203,8 +198,8 @@ class ControllerNode(Node):
             self._answer(self._pending.popleft())
 
     def _ready(self, step: int) -> bool:
-        return self._readers_matched and self._reference is not None and (
-            step < self._available or self._available == self._reference.shape[0]
+        return self._readers_matched and (
+            self._reference.covers(step)
             or (self._hold_from is not None and step >= self._hold_from))
 
     # -- states ------------------------------------------------------------------------------
@@ -248,8 +243,7 @@ class ControllerNode(Node):
             return
         holding = supervisor == HOLD or (self._hold_from is not None and step >= self._hold_from)
         try:
-            ref = (self._hold_reference(state) if holding
-                   else self._reference[min(step, self._reference.shape[0] - 1)])
+            ref = self._hold_reference(state) if holding else self._reference.row(step)
             out = self.law.command_compiled(state['position'], state['velocity'],
                                             state['acceleration'], state['pressure'], ref)
         except (LawInputError, HoldError) as exc:  # NaN, inf: answer safely, keep running
@@ -268,8 +262,9 @@ class ControllerNode(Node):
         if self._hold is None:
             rejected = self._hold_from is not None and step >= self._hold_from
             frozen = self._hold_from - 1 if rejected else step
-            if self._last_supervisor == ACTIVE and 0 <= frozen < self._available:
-                start = self._reference[min(frozen, self._reference.shape[0] - 1)].copy()
+            frozen_ref = self._reference.row(frozen) if frozen >= 0 else None
+            if self._last_supervisor == ACTIVE and frozen_ref is not None:
+                start = frozen_ref.copy()
             else:
                 start = np.stack([state['position'], state['velocity'],
                                   state['acceleration'], np.zeros(6)])
@@ -311,7 +306,7 @@ class ControllerNode(Node):
         pairs = {'case': self.law.case.name, 'answered': self._answered,
                  'rejected_states': self._rejected_states,
                  'rejected_chunks': self._rejected_chunks, 'hold': holding,
-                 'reference_steps': self._available, 'pending_states': len(self._pending),
+                 'reference_steps': self._reference.end(), 'pending_states': len(self._pending),
                  'last_step': self._last_step,
                  'publish_failures': self._command_pub.failures + self._diag_pub.failures,
                  'last_fault': self._faults.last_text}

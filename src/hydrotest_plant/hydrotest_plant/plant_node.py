@@ -26,6 +26,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from hydrotest_model.plant import Plant
+from hydrotest_model.reference_window import ReferenceWindow
 from hydrotest_msgs.msg import ActuatorState, SetpointChunk, TableState, ValveCommand
 from hydrotest_plant.config import TimeMode, plant_config
 from hydrotest_plant.supervisor import (
@@ -118,8 +119,10 @@ class PlantNode(Node):
         self._u = self._null
         self._dt_ns = round(self.cfg.dt * 1e9)
         self._total_steps: int | None = None
-        self._reference_position = np.full((0, 6), np.nan)  # x1d by step, for tracking
-        self._reference_end = 0                           # steps 0 .. end - 1 received
+        # x1d by step for the tracking limit, from the current step on (hydrotest_model.
+        # reference_window: the chunks behind the plant released)
+        self._reference_position = ReferenceWindow()
+        self._no_reference = np.full(6, np.nan)
         self._completion: dict[str, str] = {}
         self._state = RunState.WAITING
         self._saturated = self._rejected = 0
@@ -182,7 +185,7 @@ class PlantNode(Node):
         self.plant.reset()
 
     def _on_chunk(self, chunk: SetpointChunk) -> None:
-        start, count, total = int(chunk.start_step), int(chunk.count), int(chunk.total_steps)
+        start, total = int(chunk.start_step), int(chunk.total_steps)
         try:
             kind = 'chunk layout'  # one log line per kind and second: a kind per check
             position = setpoint_block(chunk)[:, 0]
@@ -197,11 +200,10 @@ class PlantNode(Node):
             self._fault(kind, f'rejected setpoint chunk at step {start}: {exc}')
             return
         if self._total_steps is None:
-            self._total_steps = total
-            self._reference_position = np.full((total, 6), np.nan)
+            self._total_steps = self._reference_position.total_steps = total
             self.get_logger().info(f'test signal: {total} steps')
-        self._reference_position[start:start + count] = position
-        self._reference_end = max(self._reference_end, start + count)
+        self._reference_position.add(start, position.copy())  # not a view of the block
+        self._reference_position.release(self.plant.step_index)
 
     def _check_barrier(self) -> None:
         subscribers = self._state_pub.get_subscription_count()
@@ -310,9 +312,10 @@ class PlantNode(Node):
         out = self.plant.outputs()
         step = out.step
         stamp_ns = step * self._dt_ns
+        reference = self._reference_position.row(step)
         trips = self.supervisor.check(
             step, out.z1, out.z2, out.z3, out.p_A, out.p_B, out.actuator_length,
-            self._reference_position[min(step, self._reference_position.shape[0] - 1)],
+            self._no_reference if reference is None else reference,
             self._last_saturated, staleness_s)
         if trips:
             self._on_trips(trips)
@@ -407,7 +410,7 @@ class PlantNode(Node):
                  'wakeup_latency': self._wakeup_latency.status,
                  # lag: how far the reference runs ahead of the plant, and how many steps
                  # ago the last good command was (0 in a clean lockstep run)
-                 'setpoint_lead_steps': self._reference_end - step,
+                 'setpoint_lead_steps': self._reference_position.end(step) - step,
                  'command_lag_steps': step - self._last_command_step - 1 if step else 0,
                  'publish_failures': sum(p.failures for p in (
                      self._state_pub, self._actuator_pub, self._clock_pub, self._diag_pub)),
