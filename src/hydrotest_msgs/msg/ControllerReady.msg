@@ -4,8 +4,9 @@
 # controller has said `ready` for a reference of the run's length.
 
 std_msgs/Header header   # stamp: the controller's time base (simulated time in lockstep)
-bool ready               # true: states are answered at once (reference from step 0 taken in,
-                         # valve_command readers matched, table_state subscribed)
+bool ready               # true: states are answered (the reference length known,
+                         # valve_command readers matched, table_state subscribed); a state
+                         # whose setpoint has not arrived yet is answered once it has
 uint32 actuators         # l of the controller's rig model (commands have this length)
 uint64 total_steps       # steps of the reference it took in (0 before the first chunk)
 string control_case      # control law of Table 1: I, II, III or IV
