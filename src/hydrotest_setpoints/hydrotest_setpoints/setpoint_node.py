@@ -15,9 +15,9 @@ state k (the newest state's stamp plus the steps between them times dt). The chu
 latched (transient local, the last CHUNK_HISTORY_DEPTH kept), so a
 controller or plant restarted during the run gets the reference from the plant's step on
 again; a /clock (or state) going back (the plant restarted, or armed again: a new run)
-republishes the chunks from there. Before anything is published the whole reference is checked, block by block,
-against the rig's envelope (stroke, valve speed and reach: hydrotest_model.envelope); a
-signal the rig cannot follow is a configuration error.
+republishes the chunks from there. Before anything is published the whole reference is
+checked, block by block, against the rig's envelope (stroke, valve speed and reach:
+hydrotest_model.envelope); a signal the rig cannot follow is a configuration error.
 """
 from __future__ import annotations
 
