@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 1797255115938855039
+    nanoseconds: 199900000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 8235
+  message_count: 8215
   topics_with_message_count:
   - topic_metadata:
       name: /hydrotest/table_state
@@ -118,6 +118,28 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_995e7f8966329e817fc49eaee6ee276623ffc54d25cdf5885c392c14dcd7207d
     message_count: 2
   - topic_metadata:
+      name: /hydrotest/controller_ready
+      type: hydrotest_msgs/msg/ControllerReady
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_e3ce20ce37b2d2f76a67cea580c0105c27710601090a85dd2a0081fc148ae86e
+    message_count: 3
+  - topic_metadata:
       name: /clock
       type: rosgraph_msgs/msg/Clock
       serialization_format: cdr
@@ -160,95 +182,54 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 33
+    message_count: 10
+  - topic_metadata:
+      name: /parameter_events
+      type: rcl_interfaces/msg/ParameterEvent
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_all
+        depth: 1000
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_043e627780fcad87a22d225bc2a037361dba713fca6a6b9f4b869a5aa0393204
+    message_count: 0
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
   - reference_0.mcap
   - reference_1.mcap
   - reference_2.mcap
-  - reference_3.mcap
-  - reference_4.mcap
-  - reference_5.mcap
-  - reference_6.mcap
-  - reference_7.mcap
-  - reference_8.mcap
-  - reference_9.mcap
-  - reference_10.mcap
-  - reference_11.mcap
   files:
   - path: reference_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797255104945741390
+      nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 0
-    message_count: 1
+    message_count: 2
   - path: reference_1.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797255105938783514
+      nanoseconds_since_epoch: 0
     duration:
-      nanoseconds: 999994052
-    message_count: 2
+      nanoseconds: 165000000
+    message_count: 6484
   - path: reference_2.mcap
     starting_time:
-      nanoseconds_since_epoch: 0
+      nanoseconds_since_epoch: 155600000
     duration:
-      nanoseconds: 1797255107938645339
-    message_count: 3489
-  - path: reference_3.mcap
-    starting_time:
-      nanoseconds_since_epoch: 82600000
-    duration:
-      nanoseconds: 1797255108856080873
-    message_count: 4722
-  - path: reference_4.mcap
-    starting_time:
-      nanoseconds_since_epoch: 200000000
-    duration:
-      nanoseconds: 1797255109738814969
-    message_count: 3
-  - path: reference_5.mcap
-    starting_time:
-      nanoseconds_since_epoch: 200000000
-    duration:
-      nanoseconds: 1797255110738803116
-    message_count: 3
-  - path: reference_6.mcap
-    starting_time:
-      nanoseconds_since_epoch: 200000000
-    duration:
-      nanoseconds: 1797255111738776768
-    message_count: 3
-  - path: reference_7.mcap
-    starting_time:
-      nanoseconds_since_epoch: 200000000
-    duration:
-      nanoseconds: 1797255112738820723
-    message_count: 3
-  - path: reference_8.mcap
-    starting_time:
-      nanoseconds_since_epoch: 200000000
-    duration:
-      nanoseconds: 1797255113743538977
-    message_count: 3
-  - path: reference_9.mcap
-    starting_time:
-      nanoseconds_since_epoch: 200000000
-    duration:
-      nanoseconds: 1797255114739026896
-    message_count: 3
-  - path: reference_10.mcap
-    starting_time:
-      nanoseconds_since_epoch: 200000000
-    duration:
-      nanoseconds: 1797255115738855039
-    message_count: 3
-  - path: reference_11.mcap
-    starting_time:
-      nanoseconds_since_epoch: 0
-    duration:
-      nanoseconds: 0
-    message_count: 0
+      nanoseconds: 44300000
+    message_count: 1729
   custom_data:
     hydrotest.split_interval_s: '1'
   ros_distro: jazzy
