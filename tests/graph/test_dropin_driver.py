@@ -14,10 +14,10 @@ import pytest
 from hydrotest_setpoints.signal_set import load_signal_set, signal_set_path
 from hydrotest_setpoints.signals import sample
 
-# Wall-time tests depend on scheduling on a shared 2-core machine: a run that a noisy
-# neighbour delays is retried (twice) instead of failing the suite. Lockstep tests are
-# deterministic and are never retried.
-pytestmark = [pytest.mark.graph, pytest.mark.flaky(reruns=2, reruns_delay=1)]
+# Not retried: on a busy machine the stand-in waits for a controller that falls behind (it
+# never runs more than MAX_LAG_STEPS ahead of its answers), so what is asserted holds at any
+# speed; how often it waited is printed.
+pytestmark = pytest.mark.graph
 
 RIG_FILE = (Path(__file__).resolve().parents[2] / 'src' / 'hydrotest_model' / 'hydrotest_model'
             / 'rigs' / 'nominal_l8.yaml')
@@ -31,17 +31,26 @@ def test_controller_controls_a_standin_driver_in_wall_time(processes):
                     '-p', 'publish_setpoint:=false')
     driver = processes.start_node_script('standin_driver', str(RIG_FILE), str(STEPS),
                                          str(RATE_HZ))
-    summary = json.loads(driver.stdout.readline())
+    line = driver.stdout.readline()
+    assert line, driver.communicate()[1][-3000:]  # the driver ended without a summary
+    summary = json.loads(line)
+    print(f"stand-in driver: waited {summary['waits']} times ({summary['wait_s']} s) for the "
+          f"controller to catch up, {summary['stale_periods']} of {STEPS} periods with the "
+          f"command nulled, last answer {summary['answer_wait_s']} s after the last period")
     assert summary['commands_finite'], summary
     assert summary['stamps_copied'], summary  # every ValveCommand carried its state's stamp
-    assert summary['answered'] >= 0.95 * STEPS, summary  # wall time: a few late answers are allowed
-    assert summary['last_answered_step'] >= STEPS - 10, summary
+    # every state answered, once (the driver waits for the last answer, late or not)
+    assert (summary['answered'], summary['last_answered_step']) == (STEPS, STEPS - 1), summary
     # it is controlled: the stand-in table responds to the burst in x and stays bounded. The
-    # stand-in (ideal flow sources, no oil column) is not the model the law inverts, and wall-
-    # time jitter changes the response from run to run (x peaks of 2-4x the reference seen),
-    # so the bounds are about boundedness, not tracking quality.
+    # stand-in (ideal flow sources, no oil column) is not the model the law inverts, and the
+    # response depends on how late each answer is applied: with the law in-process and the
+    # answer to state k applied k - j = 0..5 periods late (the stand-in's MAX_LAG_STEPS), the
+    # x peak is 0.14-0.54 x the reference's for a fixed lag, 0.6-5.6 x for random lag
+    # patterns, and no axis exceeds 5.8 x; graph runs: 0.45-4.3 x. So the bounds are about
+    # response and boundedness, not tracking quality.
     reference = sample(load_signal_set(signal_set_path('standard')).signal(), 1.0 / RATE_HZ,
                        STEPS)
     reference_peak = np.max(np.abs(reference[:, 0, :]), axis=0)
-    assert summary['peak'][0] > 0.3 * reference_peak[0], summary
+    print(f"x peak {summary['peak'][0] / reference_peak[0]:.2f} x the reference's")
+    assert summary['peak'][0] > 0.05 * reference_peak[0], summary
     assert max(summary['peak']) < 10.0 * reference_peak.max(), summary

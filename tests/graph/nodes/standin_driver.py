@@ -7,11 +7,21 @@ table moves by the least-squares inverse of the actuator Jacobian at home, and
 the load pressures are the constant ones that carry the weight. It runs in wall
 time: every period it publishes TableState of step k and holds the newest
 ValveCommand (zero-order hold), nulling it after WATCHDOG_S without one.
-Usage: standin_driver.py RIG_YAML STEPS RATE_HZ; prints one JSON summary line.
+
+Where the controller is late it waits instead of running on (a busy machine slows the
+controller, and a table driven by answers to states a second old is a loop with a second's
+delay, unbounded): like the plant, its wall clock starts when state 0 is answered (a
+controller still taking in the reference answers late); it never runs more than
+MAX_LAG_STEPS periods ahead of its newest answer (past that, its clock pauses until the
+controller catches up); and after the last period it waits for the last state's answer.
+Usage: standin_driver.py RIG_YAML STEPS RATE_HZ; prints one JSON summary line. Its
+`waits`/`wait_s` (catching up), `stale_periods` (command nulled) and `answer_wait_s` (from
+the end of the last period to its answer) measure speed; they are not judged.
 """
 import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import rclpy
@@ -21,10 +31,15 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from hydrotest_msgs.msg import TableState, ValveCommand
 
+sys.path.insert(0, str(Path(__file__).parent))
+from injection import spin_until  # noqa: E402
+
 QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL,
                  depth=1000)
 SPEED_PER_VOLT = 0.042      # m/s per V: 4.8e-3 m^3/s per mm of spool / A_K, at 0.2 mm/V
 WATCHDOG_S = 0.02
+MAX_LAG_STEPS = 5           # the newest answer at most this many states old, or wait for it
+ANSWER_WAIT_S = 120.0       # deadline for an answer waited for
 
 
 def home_jacobian(rig: dict) -> np.ndarray:
@@ -68,8 +83,7 @@ def main() -> None:
     try:
         while pub.get_subscription_count() == 0:
             rclpy.spin_once(node, timeout_sec=0.05)
-        time.sleep(1.0)  # the controller needs the reference chunks before the first state
-        start = latest['at'] = time.monotonic()
+        start, stale_periods, waits, wait_s = time.monotonic(), 0, 0, 0.0
         for k in range(steps):
             msg = TableState()
             msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(k * round(dt * 1e9), 10**9)
@@ -80,19 +94,39 @@ def main() -> None:
             msg.acceleration = (z2 - z2_old) / dt
             msg.pressure = pressure.tolist()
             pub.publish(msg)
-            while time.monotonic() < start + (k + 1) * dt:
+            if k == 0:  # the wall clock starts with the answer to state 0
+                if not spin_until(node, lambda: latest['answered'] > 0, ANSWER_WAIT_S):
+                    raise SystemExit(f'no answer to state 0 within {ANSWER_WAIT_S} s')
+                start = time.monotonic() - dt
+            while True:  # take what has arrived at least once a period, late or not
                 rclpy.spin_once(node, timeout_sec=max(0.0, start + (k + 1) * dt
                                                       - time.monotonic()))
+                if time.monotonic() >= start + (k + 1) * dt:
+                    break
+            if latest['last_step'] < k - MAX_LAG_STEPS:  # the controller fell behind
+                waited = time.monotonic()
+                if not spin_until(node, lambda k=k: latest['last_step'] >= k - MAX_LAG_STEPS,
+                                  ANSWER_WAIT_S):
+                    raise SystemExit(f'no answer to state {k - MAX_LAG_STEPS} within '
+                                     f'{ANSWER_WAIT_S} s')
+                start += time.monotonic() - waited  # the wall clock resumes from here
+                waits, wait_s = waits + 1, wait_s + time.monotonic() - waited
             stale = time.monotonic() - latest['at'] > WATCHDOG_S
+            stale_periods += stale
             u = np.zeros(n) if stale else latest['u']
             commands_finite &= bool(np.all(np.isfinite(u)))
             z2_old, z2 = z2, J_pinv @ (SPEED_PER_VOLT * np.nan_to_num(u))
             z1 = z1 + z2 * dt
             peak = np.maximum(peak, np.abs(z1))
+        ended = time.monotonic()
+        spin_until(node, lambda: latest['last_step'] == steps - 1, ANSWER_WAIT_S)
         print(json.dumps({'steps': steps, 'answered': latest['answered'],
                           'stamps_copied': bool(latest['stamp_ok']),
                           'last_answered_step': latest['last_step'],
-                          'commands_finite': commands_finite, 'peak': peak.tolist()}),
+                          'commands_finite': commands_finite, 'peak': peak.tolist(),
+                          'stale_periods': stale_periods, 'waits': waits,
+                          'wait_s': round(wait_s, 3),
+                          'answer_wait_s': round(time.monotonic() - ended, 3)}),
               flush=True)
         while rclpy.ok():
             rclpy.spin_once(node, timeout_sec=0.1)
