@@ -1,26 +1,78 @@
-"""Helpers shared by the graph tests (importable: tests/graph is on sys.path)."""
+"""Helpers shared by the graph tests (importable: tests/graph is on sys.path).
+
+No fixed sleep decides an outcome here: a test waits for the event it needs (wait_until),
+and the deadline only bounds a failure, so it is generous (a busy machine is slow).
+"""
 from __future__ import annotations
 
+import subprocess
+import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 import yaml
 
+T = TypeVar('T')
+
+
+def wait_until(predicate: Callable[[], T], timeout_s: float, what: str,
+               poll_s: float = 0.05) -> T:
+    """Poll predicate() until it returns something true, and return that; AssertionError
+    naming `what` if timeout_s passes first."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f'{what}: not within {timeout_s} s')
+        time.sleep(poll_s)
+
+
+class Output:
+    """A started process's stdout and stderr, drained into lists of lines by threads (no full
+    pipe blocks it; what it printed can be waited for while it runs)."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self.proc = proc
+        self.out: list[str] = []
+        self.err: list[str] = []
+        self._drains = [threading.Thread(target=lines.extend, args=(stream,), daemon=True)
+                        for stream, lines in ((proc.stdout, self.out), (proc.stderr, self.err))]
+        for drain in self._drains:
+            drain.start()
+
+    def wait_for_line(self, text: str, timeout_s: float = 120.0, stream: str = 'err') -> str:
+        """The first line of stderr (or stdout) that contains `text`, once printed."""
+        lines = self.err if stream == 'err' else self.out
+        return wait_until(lambda: next((line for line in list(lines) if text in line), None),
+                          timeout_s, f'{text!r} on the {stream} of {self.proc.args}')
+
+    def finish(self, timeout_s: float = 30.0) -> tuple[str, str]:
+        """Wait for the process to end and its output to be read: (stdout, stderr)."""
+        self.proc.wait(timeout=timeout_s)
+        for drain in self._drains:
+            drain.join(timeout=timeout_s)
+        return ''.join(self.out), ''.join(self.err)
+
 
 def wait_for_recorded(bag: Path, topic: str, count: int, timeout_s: float = 120.0) -> bool:
-    """Wait until the bag's finalized files hold `count` messages of `topic`.
+    """Wait until the bag's finalized files hold `count` messages of `topic` (True), or
+    AssertionError after timeout_s.
 
     metadata.yaml lists finalized files only, and the recorder finalizes a file every
     split interval whether or not the run has started, so the file list alone says
     nothing about completion: the message count does.
     """
     metadata = bag / 'metadata.yaml'
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if metadata.exists():
-            info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
-            if any(t['topic_metadata']['name'] == topic and t['message_count'] >= count
-                   for t in info['topics_with_message_count']):
-                return True
-        time.sleep(0.2)
-    return False
+
+    def recorded() -> bool:
+        if not metadata.exists():
+            return False
+        info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
+        return any(t['topic_metadata']['name'] == topic and t['message_count'] >= count
+                   for t in info['topics_with_message_count'])
+
+    return wait_until(recorded, timeout_s, f'{count} messages of {topic} in {bag}', 0.2)

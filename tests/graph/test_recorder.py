@@ -3,12 +3,11 @@ from __future__ import annotations
 
 import signal
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from graph_helpers import wait_for_recorded
+from graph_helpers import Output, wait_for_recorded
 from rosbags.highlevel import AnyReader
 
 sys.path.insert(0, str(Path(__file__).parent / 'nodes'))
@@ -52,10 +51,11 @@ def test_recorder_that_misses_states_of_the_run_says_so(processes, tmp_path):
     recorder = processes.start('hydrotest', 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
                                '-p', f'bag_path:={bag}', '-p', 'drain_timeout_s:=0.5',
                                '-p', 'topics:=[/hydrotest/table_state]')
+    output = Output(recorder)
     processes.start_node_script('state_publisher', '200', '8', 'table_state', '400')
-    assert wait_for_recorded(bag, '/hydrotest/table_state', 200)
-    time.sleep(4.0)  # drain_timeout_s and the recorder's 50 ms tick, on a busy machine
+    output.wait_for_line("bag incomplete: 200 of the run's 400 TableStates")
+    assert wait_for_recorded(bag, '/hydrotest/table_state', 200, timeout_s=0.0)
     recorder.send_signal(signal.SIGINT)
-    _, err = recorder.communicate(timeout=30)
+    _, err = output.finish()
     assert recorder.returncode == 0, err
-    assert "bag incomplete: 200 of the run's 400 TableStates" in err, err
+    assert "[ERROR] [" in next(line for line in err.splitlines() if 'bag incomplete' in line)
