@@ -4,53 +4,54 @@ Every test graph gets its own ROS_DOMAIN_ID so that graphs running in parallel
 (or left over) never cross-talk, DDS stays on loopback (the hydrotest_msgs
 environment hook, checked here), and every process is stopped with SIGINT so
 that Fast DDS releases its shared-memory files.
+
+"Its own" holds machine-wide (graph_helpers.own_domain_id): two pytest sessions on one
+machine (two worktrees, a CI job beside a developer) never share a domain.
 """
 from __future__ import annotations
 
-import itertools
 import os
 import signal
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from graph_helpers import own_domain_id
 
 NODES = Path(__file__).parent / 'nodes'
-_domain_ids = itertools.count()
 
 
-def _fresh_domain_id() -> int:
-    """A domain id in 1..100 unique within this pytest process (varied by pid across runs)."""
-    return 1 + (os.getpid() + next(_domain_ids)) % 100
-
-
-def _graph_environment() -> dict[str, str]:
+def _graph_environment(domain: int) -> dict[str, str]:
     env = dict(os.environ)
     assert env.get('ROS_AUTOMATIC_DISCOVERY_RANGE') == 'LOCALHOST', \
         'tests must run in the hydrotest environment (scripts/env.sh): DDS not on loopback'
     assert Path(env.get('FASTRTPS_DEFAULT_PROFILES_FILE', '')).is_file()
-    env['ROS_DOMAIN_ID'] = str(_fresh_domain_id())
+    env['ROS_DOMAIN_ID'] = str(domain)
     env['PYTHONUNBUFFERED'] = '1'
     return env
 
 
 @pytest.fixture
-def domain_id() -> int:
+def domain_id() -> Iterator[int]:
     """A ROS domain id of this test's own, for rclpy in the test process itself."""
-    return _fresh_domain_id()
+    with own_domain_id() as domain:
+        yield domain
 
 
 @pytest.fixture
-def ros_env() -> dict[str, str]:
+def ros_env() -> Iterator[dict[str, str]]:
     """The environment for one test graph: own domain id, loopback-only DDS."""
-    return _graph_environment()
+    with own_domain_id() as domain:
+        yield _graph_environment(domain)
 
 
 @pytest.fixture(scope='module')
-def module_ros_env() -> dict[str, str]:
+def module_ros_env() -> Iterator[dict[str, str]]:
     """Like ros_env, for a graph that several tests of a module share."""
-    return _graph_environment()
+    with own_domain_id() as domain:
+        yield _graph_environment(domain)
 
 
 class Processes:

@@ -5,16 +5,54 @@ and the deadline only bounds a failure, so it is generous (a busy machine is slo
 """
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import itertools
+import os
 import subprocess
+import tempfile
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TypeVar
 
 import yaml
 
 T = TypeVar('T')
+DOMAIN_IDS = range(1, 101)
+DOMAIN_LOCKS = Path(tempfile.gettempdir()) / 'hydrotest-ros-domains'
+_domain_starts = itertools.count()
+
+
+@contextlib.contextmanager
+def own_domain_id() -> Iterator[int]:
+    """A ROS domain id in DOMAIN_IDS that no other process on this machine holds, held until
+    the block ends: an exclusive flock on DOMAIN_LOCKS/<id>.lock (released with the file,
+    also when this process dies). Picked by pid alone, two sessions on one machine shared
+    ids: a recorder test recorded another session's stream (steps 18256, 13, ... in its
+    bag). The search starts at a pid- and call-dependent id, so that consecutive tests use
+    fresh ids."""
+    DOMAIN_LOCKS.mkdir(exist_ok=True)
+    start = os.getpid() + next(_domain_starts)
+    for i in range(len(DOMAIN_IDS)):
+        domain = DOMAIN_IDS[(start + i) % len(DOMAIN_IDS)]
+        try:
+            lock = open(DOMAIN_LOCKS / f'{domain}.lock', 'a')  # held open: the flock lives on it
+        except OSError:  # another user's lock file: theirs
+            continue
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.close()
+            continue
+        try:
+            yield domain
+        finally:
+            lock.close()
+        return
+    raise RuntimeError(f'every ROS domain id {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1} is '
+                       f'held by another test process on this machine ({DOMAIN_LOCKS})')
 
 
 def wait_until(predicate: Callable[[], T], timeout_s: float, what: str,
