@@ -8,7 +8,9 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import itertools
+import json
 import os
+import queue
 import subprocess
 import tempfile
 import threading
@@ -114,3 +116,31 @@ def wait_for_recorded(bag: Path, topic: str, count: int, timeout_s: float = 120.
                    for t in info['topics_with_message_count'])
 
     return wait_until(recorded, timeout_s, f'{count} messages of {topic} in {bag}', 0.2)
+
+
+class JsonEvents:
+    """The JSON lines a test node prints on stdout (one record each), read by a thread and
+    handed out in order."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self._records: queue.Queue = queue.Queue()
+        threading.Thread(target=lambda: [self._records.put(json.loads(line))
+                                         for line in proc.stdout], daemon=True).start()
+
+    def next(self, accept: Callable[[dict], bool], timeout_s: float, what: str) -> dict:
+        """The next record for which accept(record) is true (the ones before it are passed
+        over); AssertionError naming `what` after timeout_s."""
+        def found() -> dict | None:
+            while True:
+                try:
+                    record = self._records.get_nowait()
+                except queue.Empty:
+                    return None
+                if accept(record):
+                    return record
+
+        return wait_until(found, timeout_s, what, poll_s=0.01)
+
+    def next_event(self, name: str, timeout_s: float) -> dict:
+        """The next record whose 'event' is `name`."""
+        return self.next(lambda r: r['event'] == name, timeout_s, f'a {name!r} event')
