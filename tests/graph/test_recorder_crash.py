@@ -8,19 +8,16 @@ library (rosbag2 Reader, types from the bag's own ros2msg definitions).
 from __future__ import annotations
 
 import errno
-import json
 import os
-import queue
 import resource
 import signal
 import subprocess
-import threading
 import time
 from pathlib import Path
 
 import pytest
 import yaml
-from graph_helpers import wait_for_recorded
+from graph_helpers import JsonEvents, wait_for_recorded, wait_until
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -30,7 +27,8 @@ pytestmark = pytest.mark.graph
 TABLE_STATE = '/hydrotest/table_state'
 SPLIT_S = 0.2        # recorder split interval [s]
 RATE_HZ = 2000       # published TableStates per second
-LOSS_MARGIN_S = 0.3  # delivery and scheduling delays on a shared 2-core machine [s]
+LOSS_MARGIN_S = 1.0  # delivery and scheduling delays on a busy 2-core machine [s]; lost
+                     # with two CPU-bound processes beside the test: 0.12-0.19 s
 FILE_LIMIT = 3 << 19  # 1.5 MiB: above Fast DDS's 0.5 MiB shared-memory segment files
 
 
@@ -80,9 +78,8 @@ def _record_past_two_intervals(processes, bag: Path) -> subprocess.Popen:
         return info.st_ino, info.st_mtime_ns
 
     written = version()
-    while version() == written:
-        time.sleep(0.002)
-    time.sleep(SPLIT_S / 2)
+    wait_until(lambda: version() != written, 30, 'the next split', poll_s=0.002)
+    time.sleep(SPLIT_S / 2)  # aims the stop at mid-interval; anywhere in it is within bounds
     return recorder
 
 
@@ -128,39 +125,23 @@ def test_sigint_finalizes_every_file(processes, tmp_path):
             assert make_reader(stream, validate_crcs=True).get_summary() is not None, name
     states = _states(bag)
     assert [step for step, _ in states] == list(range(len(states)))
-    assert (stopped_at - states[-1][1]) / 1e9 < LOSS_MARGIN_S
+    lost_s = (stopped_at - states[-1][1]) / 1e9
+    print(f'SIGINT: {len(states)} states recorded, the last {lost_s:.3f} s before the stop '
+          'missing')
+    assert lost_s < LOSS_MARGIN_S
     out = _recover(processes.env, bag)
     assert out.strip().endswith('lost: nothing on disk (every file was finalized)'), out
     assert _states(bag) == states
 
 
-def _events(proc: subprocess.Popen) -> queue.Queue:
-    out: queue.Queue = queue.Queue()
-    threading.Thread(target=lambda: [out.put(json.loads(line)) for line in proc.stdout],
-                     daemon=True).start()
-    return out
-
-
-def _next_event(events: queue.Queue, accept, timeout_s: float) -> dict:
-    """The next stream_watch event for which accept(event) is true."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        try:
-            event = events.get(timeout=0.1)
-        except queue.Empty:
-            continue
-        if accept(event):
-            return event
-    raise AssertionError(f'no such event within {timeout_s} s')
-
-
-def _stream_flows(events: queue.Queue, more_than: int) -> dict:
+def _stream_flows(events: JsonEvents, more_than: int) -> dict:
     """The watcher's next stream report once it counts more than `more_than` states."""
-    return _next_event(events, lambda e: e['event'] == 'states' and e['count'] > more_than, 30)
+    return events.next(lambda e: e['event'] == 'states' and e['count'] > more_than, 30,
+                       f'the stream past {more_than} states')
 
 
 def test_unusable_bag_path_is_a_one_line_error_and_the_graph_runs_on(processes, tmp_path):
-    events = _events(processes.start_node_script('stream_watch'))
+    events = JsonEvents(processes.start_node_script('stream_watch'))
     processes.start_node_script('stream_publisher', '1000', '8', '1')
     (tmp_path / 'file').write_text('a regular file, not a directory')
     bag = tmp_path / 'file' / 'bag'
@@ -178,7 +159,7 @@ def test_disk_full_is_an_error_on_diagnostics_and_the_graph_runs_on(processes, t
     """A file size limit (RLIMIT_FSIZE) in the recorder: writes fail with EFBIG (CPython
     ignores SIGXFSZ), as on a full disk. The recorder reports ERROR with the OSError
     text, keeps running, the stream goes on; recovery salvages the file's whole chunks."""
-    events = _events(processes.start_node_script('stream_watch'))
+    events = JsonEvents(processes.start_node_script('stream_watch'))
     bag = tmp_path / 'bag'
     recorder = _recorder(processes, bag, 'split_interval_s:=3600.0')  # one growing file
     resource.prlimit(recorder.pid, resource.RLIMIT_FSIZE, (FILE_LIMIT, FILE_LIMIT))
@@ -187,12 +168,13 @@ def test_disk_full_is_an_error_on_diagnostics_and_the_graph_runs_on(processes, t
     def recorder_error(event: dict) -> bool:
         return event['event'] == 'recorder' and event['level'] == 2
 
-    failed = _next_event(events, recorder_error, 60)
+    failed = events.next(recorder_error, 60, 'an ERROR status of the recorder')
     assert failed['state'] == 'error'
     assert failed['message'] == f'OSError: [Errno {errno.EFBIG}] {os.strerror(errno.EFBIG)}'
-    # its 1 s status timer runs on: two more reports, a period apart
-    again = [_next_event(events, recorder_error, 5) for _ in range(2)]
-    assert again[1]['t'] - again[0]['t'] > 0.5
+    # its 1 s status timer runs on: two more reports, a period apart (as published: a busy
+    # machine may deliver them together)
+    again = [events.next(recorder_error, 30, 'another ERROR status') for _ in range(2)]
+    assert again[1]['stamp'] - again[0]['stamp'] > 0.5, again
     assert recorder.poll() is None
     at_failure = _stream_flows(events, 0)
     later = _stream_flows(events, at_failure['count'] + 1000)

@@ -1,7 +1,8 @@
 """Test node: watch the TableState stream and the recorder's status, as JSON lines.
 
-Prints {"event": "recorder", "t": ..., "level": L, "state": ..., "message": ...} for every
-recorder status on /diagnostics, and {"event": "states", "t": ..., "count": n,
+Prints {"event": "recorder", "t": ..., "level": L, "state": ..., "message": ..., "stamp": s}
+for every recorder status on /diagnostics (stamp: its header stamp, when it was published
+[s]), and {"event": "states", "t": ..., "count": n,
 "last_step": k, "gaps": g} every 0.25 s (g: states whose step was not the previous + 1).
 t is time.monotonic() [s]. Usage: stream_watch.py
 """
@@ -36,7 +37,8 @@ def main() -> None:
             if status.name == RECORDER_STATUS:
                 values = {kv.key: kv.value for kv in status.values}
                 emit(event='recorder', level=int.from_bytes(status.level, 'little'),
-                     state=values.get('state', ''), message=status.message)
+                     state=values.get('state', ''), message=status.message,
+                     stamp=array.header.stamp.sec + 1e-9 * array.header.stamp.nanosec)
 
     node.create_subscription(TableState, TABLE_STATE, on_state, CONTROL_QOS)
     node.create_subscription(DiagnosticArray, DIAGNOSTICS, on_diagnostics, CONTROL_QOS)
