@@ -332,10 +332,11 @@ class PlantNode(Node):
         self._t = self._timer.lap('publish_sensors_clock', t)
 
     def _on_trips(self, trips: list[Trip]) -> None:
-        for trip in trips:
-            log = (self.get_logger().warning if trip.action is Action.WARN
-                   else self.get_logger().error)
-            log(str(trip))
+        for trip in trips:  # one call site per level: rclpy refuses a site's level to change
+            if trip.action is Action.WARN:
+                self.get_logger().warning(str(trip))
+            else:
+                self.get_logger().error(str(trip))
         if self.supervisor.valves_null:
             self._u = self._null
         self._faults.last_text = str(trips[-1])
