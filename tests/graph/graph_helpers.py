@@ -22,6 +22,13 @@ from typing import TypeVar
 import yaml
 
 T = TypeVar('T')
+WATCHDOG_S = 0.25
+"""The wall-time watchdog (command_timeout_s) of the graph tests that run one, not the shipped
+10 ms: on a busy 2-core machine a 1 kHz graph has scheduling gaps of 10-20 ms several times
+a second (with two CPU-bound processes beside it, `hydrotest up --time-mode wall` tripped a
+10 ms watchdog nine times in its one second), and a trip that load causes is not what the
+tests are about. At WATCHDOG_S only a stopped controller (or a late first answer, which the
+plant must not count) trips it; a longer gap still does, physically: those tests are retried."""
 DOMAIN_IDS = range(1, 101)
 DOMAIN_LOCKS = Path(tempfile.gettempdir()) / 'hydrotest-ros-domains'
 _domain_starts = itertools.count()

@@ -1,11 +1,8 @@
 """Wall-time mode: the plant's watchdog nulls the valves when the controller stops (issue 5),
 the wall clock starts with the answer to state 0, `hydrotest up` runs the rig in real time.
 
-The watchdog here is WATCHDOG_S, not the shipped 10 ms: on a busy 2-core machine a 1 kHz
-graph has scheduling gaps of 10-20 ms several times a second (with two CPU-bound processes
-beside it, `hydrotest up --time-mode wall` tripped a 10 ms watchdog nine times in its one
-second), and a trip that load causes is not what these tests are about. At WATCHDOG_S only
-a stopped controller (or a late first answer, which the plant must not count) trips it.
+The watchdog is graph_helpers.WATCHDOG_S (0.25 s), not the shipped 10 ms: on a busy machine
+load trips that one.
 """
 from __future__ import annotations
 
@@ -16,13 +13,12 @@ import time
 
 import pytest
 import yaml
-from graph_helpers import JsonEvents, Output
+from graph_helpers import WATCHDOG_S, JsonEvents, Output
 
 # Retried (twice) for what remains physical: a scheduling gap longer than WATCHDOG_S on a
 # very busy machine trips the watchdog, as it should, before the test's own stop.
 pytestmark = [pytest.mark.graph, pytest.mark.flaky(reruns=2, reruns_delay=1)]
 
-WATCHDOG_S = 0.25
 ACTIVE = 0
 
 
