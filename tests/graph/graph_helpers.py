@@ -1,26 +1,153 @@
-"""Helpers shared by the graph tests (importable: tests/graph is on sys.path)."""
+"""Helpers shared by the graph tests (importable: tests/graph is on sys.path).
+
+No fixed sleep decides an outcome here: a test waits for the event it needs (wait_until),
+and the deadline only bounds a failure, so it is generous (a busy machine is slow).
+"""
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import itertools
+import json
+import os
+import queue
+import subprocess
+import tempfile
+import threading
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TypeVar
 
 import yaml
 
+T = TypeVar('T')
+WATCHDOG_S = 0.25
+"""The wall-time watchdog (command_timeout_s) of the graph tests that run one, not the shipped
+10 ms: on a busy 2-core machine a 1 kHz graph has scheduling gaps of 10-20 ms several times
+a second (with two CPU-bound processes beside it, `hydrotest up --time-mode wall` tripped a
+10 ms watchdog nine times in its one second), and a trip that load causes is not what the
+tests are about. At WATCHDOG_S only a stopped controller (or a late first answer, which the
+plant must not count) trips it; a longer gap still does, physically: those tests are retried."""
+DOMAIN_IDS = range(1, 101)
+DOMAIN_LOCKS = Path(tempfile.gettempdir()) / 'hydrotest-ros-domains'
+_domain_starts = itertools.count()
+
+
+@contextlib.contextmanager
+def own_domain_id() -> Iterator[int]:
+    """A ROS domain id in DOMAIN_IDS that no other process on this machine holds, held until
+    the block ends: an exclusive flock on DOMAIN_LOCKS/<id>.lock (released with the file,
+    also when this process dies). Picked by pid alone, two sessions on one machine shared
+    ids: a recorder test recorded another session's stream (steps 18256, 13, ... in its
+    bag). The search starts at a pid- and call-dependent id, so that consecutive tests use
+    fresh ids."""
+    DOMAIN_LOCKS.mkdir(exist_ok=True)
+    start = os.getpid() + next(_domain_starts)
+    for i in range(len(DOMAIN_IDS)):
+        domain = DOMAIN_IDS[(start + i) % len(DOMAIN_IDS)]
+        try:
+            lock = open(DOMAIN_LOCKS / f'{domain}.lock', 'a')  # held open: the flock lives on it
+        except OSError:  # another user's lock file: theirs
+            continue
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.close()
+            continue
+        try:
+            yield domain
+        finally:
+            lock.close()
+        return
+    raise RuntimeError(f'every ROS domain id {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1} is '
+                       f'held by another test process on this machine ({DOMAIN_LOCKS})')
+
+
+def wait_until(predicate: Callable[[], T], timeout_s: float, what: str,
+               poll_s: float = 0.05) -> T:
+    """Poll predicate() until it returns something true, and return that; AssertionError
+    naming `what` if timeout_s passes first."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f'{what}: not within {timeout_s} s')
+        time.sleep(poll_s)
+
+
+class Output:
+    """A started process's stdout and stderr, drained into lists of lines by threads (no full
+    pipe blocks it; what it printed can be waited for while it runs)."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self.proc = proc
+        self.out: list[str] = []
+        self.err: list[str] = []
+        self._drains = [threading.Thread(target=lines.extend, args=(stream,), daemon=True)
+                        for stream, lines in ((proc.stdout, self.out), (proc.stderr, self.err))]
+        for drain in self._drains:
+            drain.start()
+
+    def wait_for_line(self, text: str, timeout_s: float = 120.0, stream: str = 'err') -> str:
+        """The first line of stderr (or stdout) that contains `text`, once printed."""
+        lines = self.err if stream == 'err' else self.out
+        return wait_until(lambda: next((line for line in list(lines) if text in line), None),
+                          timeout_s, f'{text!r} on the {stream} of {self.proc.args}')
+
+    def finish(self, timeout_s: float = 30.0) -> tuple[str, str]:
+        """Wait for the process to end and its output to be read: (stdout, stderr)."""
+        self.proc.wait(timeout=timeout_s)
+        for drain in self._drains:
+            drain.join(timeout=timeout_s)
+        return ''.join(self.out), ''.join(self.err)
+
 
 def wait_for_recorded(bag: Path, topic: str, count: int, timeout_s: float = 120.0) -> bool:
-    """Wait until the bag's finalized files hold `count` messages of `topic`.
+    """Wait until the bag's finalized files hold `count` messages of `topic` (True), or
+    AssertionError after timeout_s.
 
     metadata.yaml lists finalized files only, and the recorder finalizes a file every
     split interval whether or not the run has started, so the file list alone says
     nothing about completion: the message count does.
     """
     metadata = bag / 'metadata.yaml'
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if metadata.exists():
-            info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
-            if any(t['topic_metadata']['name'] == topic and t['message_count'] >= count
-                   for t in info['topics_with_message_count']):
-                return True
-        time.sleep(0.2)
-    return False
+
+    def recorded() -> bool:
+        if not metadata.exists():
+            return False
+        info = yaml.safe_load(metadata.read_text())['rosbag2_bagfile_information']
+        return any(t['topic_metadata']['name'] == topic and t['message_count'] >= count
+                   for t in info['topics_with_message_count'])
+
+    return wait_until(recorded, timeout_s, f'{count} messages of {topic} in {bag}', 0.2)
+
+
+class JsonEvents:
+    """The JSON lines a test node prints on stdout (one record each), read by a thread and
+    handed out in order."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self._records: queue.Queue = queue.Queue()
+        threading.Thread(target=lambda: [self._records.put(json.loads(line))
+                                         for line in proc.stdout], daemon=True).start()
+
+    def next(self, accept: Callable[[dict], bool], timeout_s: float, what: str) -> dict:
+        """The next record for which accept(record) is true (the ones before it are passed
+        over); AssertionError naming `what` after timeout_s."""
+        def found() -> dict | None:
+            while True:
+                try:
+                    record = self._records.get_nowait()
+                except queue.Empty:
+                    return None
+                if accept(record):
+                    return record
+
+        return wait_until(found, timeout_s, what, poll_s=0.01)
+
+    def next_event(self, name: str, timeout_s: float) -> dict:
+        """The next record whose 'event' is `name`."""
+        return self.next(lambda r: r['event'] == name, timeout_s, f'a {name!r} event')
