@@ -29,6 +29,9 @@ pytestmark = pytest.mark.graph
 ROOT = Path(__file__).resolve().parents[2]
 CLI_SETUP = ROOT / 'build' / 'ros2-jazzy-cli' / 'local_setup.bash'
 STEPS = 2000  # 0.2 s at 10 kHz
+DISCOVERY = ('--no-daemon', '--spin-time', '5', '--timeout', '30')
+"""ros2 param: find the node on a busy machine too (the default 0.5 s spin and 1 s timeout
+miss nodes on a loaded 2-core machine)."""
 LOG_TIME = re.compile(r'\[(\d+\.\d+)\] \[(\w+)\]: (.*)')
 
 
@@ -138,15 +141,15 @@ def test_arm_before_the_controller_is_up_then_a_second_run(cli, tmp_path):
     recorder_2 = Terminal(processes, 'run', 'hydrotest_bringup', 'recorder', '--ros-args', '-p',
                           f'bag_path:={second}', '-r', '__node:=hydrotest_recorder_2')
     recorder_2.wait_for(r'recording \d+ topics')
-    changed = ros2(env, 'param', 'set', '--no-daemon', '/hydrotest_plant',
+    changed = ros2(env, 'param', 'set', *DISCOVERY, '/hydrotest_plant',
                    'limits.translation', '0.05')
     assert 'Set parameter successful' in changed.stdout, changed.stdout + changed.stderr
     plant.wait_for(r'parameter limits\.translation: 0\.08 -> 0\.05')
-    refused = ros2(env, 'param', 'set', '--no-daemon', '/hydrotest_plant', 'dt', '0.001')
+    refused = ros2(env, 'param', 'set', *DISCOVERY, '/hydrotest_plant', 'dt', '0.001')
     assert 'read-only' in refused.stdout + refused.stderr
-    described = ros2(env, 'param', 'describe', '--no-daemon', '/hydrotest_plant', 'dt')
+    described = ros2(env, 'param', 'describe', *DISCOVERY, '/hydrotest_plant', 'dt')
     assert 'restart the node to change it' in described.stdout, described.stdout
-    out_of_range = ros2(env, 'param', 'set', '--no-daemon', '/hydrotest_controller',
+    out_of_range = ros2(env, 'param', 'set', *DISCOVERY, '/hydrotest_controller',
                         'bandwidth_hz', '1000.0')
     assert 'Set parameter successful' not in out_of_range.stdout
 
