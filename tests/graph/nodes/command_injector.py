@@ -15,8 +15,10 @@ total_steps to pass its start-up barrier) and two malformed ones the plant must 
   "late" (an answer to step k - 1, then the good command of step k).
 
 After a fault it waits (before answering the next state) until the plant's /diagnostics
-status counts it and at least PACE_S since the fault was sent, so that every fault has its
-own status and its own log line (the plant logs one command fault per second).
+status counts it, then PACE_S more, so that every fault has its own status and its own log
+line (the plant logs one command fault per second). Counted from the status, not from the
+sending: the plant has handled the fault by then, so the next one reaches it more than a
+second later however late a busy machine delivers the first.
 
 Prints one JSON document on stdout: "states" (every TableState: step, stamp_ns, position,
 velocity, acceleration, pressure, spool, supervisor), "sent" (what answered each state:
@@ -52,7 +54,8 @@ from hydrotest_ros.topics import (
 DT_NS = 100_000
 PLANT_STATUS = 'hydrotest: plant'
 PACE_S = 1.15
-"""Time between two faults: more than the plant's one command-fault log line per second."""
+"""Time from a fault's status to the next fault: more than the plant's one command-fault log
+line per second."""
 STATE_FIELDS = ('position', 'velocity', 'acceleration', 'pressure', 'spool')
 
 
@@ -170,14 +173,14 @@ def main() -> None:
             state = inbox.pop(0)
             result['states'].append(state)
             k = state['step']
-            sent_at = time.monotonic()
             if answer(k) == 'good':
                 continue
             n_faults += 1
-            if not spin_until(lambda m=n_faults: rejected() >= m, 10.0):
+            if not spin_until(lambda m=n_faults: rejected() >= m, 30.0):
                 raise TimeoutError(f'the plant status never counted the fault at step {k}')
             result['fault_status'][k] = statuses[-1]
-            spin_until(lambda t=sent_at: time.monotonic() - t >= PACE_S, PACE_S)
+            counted_at = time.monotonic()
+            spin_until(lambda t=counted_at: time.monotonic() - t >= PACE_S, PACE_S)
         if not spin_until(lambda: run.get('state') == RunState.COMPLETE.value and statuses
                           and int(statuses[-1]['values']['step']) >= total, 30.0):
             raise TimeoutError(f'no completion: run status {run}')

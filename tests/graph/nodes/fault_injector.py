@@ -13,7 +13,9 @@ then runs the scenarios in order, each one kind of input:
   "short": true (one value missing)}.
 
 For each scenario it prints one JSON line: the ValveCommand answering the step (if one came
-within 3 s) and the controller's status on /diagnostics after it (message, level, values).
+within WAIT_S) and the controller's status on /diagnostics after it (message, level, values).
+It waits for events only (the controller's status with the whole reference before the
+first scenario, the answer, the status that counts the scenario), WAIT_S bounding each.
 """
 import json
 import math
@@ -39,6 +41,7 @@ from hydrotest_ros.topics import (
 )
 
 TOTAL_STEPS, VALID_STEPS, DT_NS = 2000, 1000, 100_000
+WAIT_S = 30.0  # deadline for an event waited for (every scenario with a step is answered)
 CONTROLLER_STATUS = 'hydrotest: controller'
 
 
@@ -106,7 +109,8 @@ def main() -> None:
         assert spin_until(lambda: state_pub.get_subscription_count() >= 1
                           and chunk_pub.get_subscription_count() >= 1, 60.0), 'no controller'
         chunk_pub.publish(chunk_message(0, VALID_STEPS, {}))
-        spin_until(lambda: False, 1.0)
+        assert spin_until(lambda: statuses and statuses[-1]['values'].get('reference_steps')
+                          == str(VALID_STEPS), 60.0), 'the controller never had the reference'
         def counters(status: dict | None) -> tuple:
             values = status['values'] if status else {}
             return tuple(values.get(k) for k in ('answered', 'rejected_states',
@@ -124,9 +128,9 @@ def main() -> None:
             else:
                 state_pub.publish(state_bytes(spec))
             step = spec.get('step')
-            answered = step is not None and spin_until(lambda k=step: k in commands, 3.0)
+            answered = step is not None and spin_until(lambda k=step: k in commands, WAIT_S)
             # a fault reports at once, anything else with the next periodic status
-            spin_until(lambda b=before: statuses and counters(statuses[-1]) != b, 2.5)
+            spin_until(lambda b=before: statuses and counters(statuses[-1]) != b, WAIT_S)
             spin_until(lambda: False, 0.25)  # space the faults: each gets its own report
             print(json.dumps({'name': spec['name'],
                               'answer': commands.pop(step, None) if answered else None,
