@@ -86,10 +86,17 @@ class Output:
         self.proc = proc
         self.out: list[str] = []
         self.err: list[str] = []
-        self._drains = [threading.Thread(target=lines.extend, args=(stream,), daemon=True)
+        self._drains = [threading.Thread(target=self._drain, args=(stream, lines), daemon=True)
                         for stream, lines in ((proc.stdout, self.out), (proc.stderr, self.err))]
         for drain in self._drains:
             drain.start()
+
+    @staticmethod
+    def _drain(stream, lines: list[str]) -> None:
+        try:
+            lines.extend(stream)  # line by line: each is in `lines` once read
+        except (ValueError, OSError):  # closed under it (Processes.stop_all's communicate)
+            pass
 
     def wait_for_line(self, text: str, timeout_s: float = 120.0, stream: str = 'err') -> str:
         """The first line of stderr (or stdout) that contains `text`, once printed."""
