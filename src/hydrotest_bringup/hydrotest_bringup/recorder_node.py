@@ -180,12 +180,13 @@ class RecorderNode(Node):
     def _record(self, topic: str, data: bytes) -> None:
         if topic != DIAGNOSTICS:  # status goes on after the run: not what the drain awaits
             self._last_arrival_ns = time.monotonic_ns()
+        log_time_ns = self._log_time_ns(topic, data)  # the clock goes on after an error too
         if self._finalized or self._error:
             return
         if len(data) % 4:  # from this process: unpadded; pad as the wire does (zeros to 4)
             data += bytes(-len(data) % 4)
         try:
-            self._writer.write(topic, self._log_time_ns(topic, data), data)
+            self._writer.write(topic, log_time_ns, data)
         except (OSError, BagError) as exc:
             self._fail(exc)
 
