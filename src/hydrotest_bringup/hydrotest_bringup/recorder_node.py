@@ -129,7 +129,7 @@ class RecorderNode(Node):
             raise BagExistsError(f"bag {cfg['bag_path']} exists (-p overwrite:=true replaces "
                                  'it)') from None
         self._time = TimeBase(TimeMode.parse(cfg['time_mode']))
-        self._run_seen = self._new_run_seen = False
+        self._new_run_seen = False
         self._drain_quiet_ns = int(cfg['drain_quiet_s'] * 1e9)
         self._drain_timeout_ns = int(cfg['drain_timeout_s'] * 1e9)
         self._states_due: int | None = None  # TableStates of the run, once complete
@@ -203,15 +203,14 @@ class RecorderNode(Node):
         if found is None:
             return
         if found[0] is not RunState.COMPLETE:
-            self._run_seen = True
+            if self._states_due is not None and not self._states_recorded():
+                self._states_due = None  # that completion was of a run before this recorder
             if self._finalized and not self._new_run_seen:
                 self._new_run_seen = True
                 self.get_logger().warning('a new run started after this bag was finalized: it '
                                           'is not recorded here; start a recorder with a new '
                                           'bag_path')
-        # a completion counts only for a run this recorder saw (one started between two
-        # runs waits for the next)
-        if found[0] is RunState.COMPLETE and self._run_seen and self._states_due is None:
+        if found[0] is RunState.COMPLETE and self._states_due is None:
             self._states_due = found[1] + 1
             self._last_arrival_ns = time.monotonic_ns()
             self.get_logger().info(f'run complete at step {found[1]}: draining')
@@ -221,11 +220,15 @@ class RecorderNode(Node):
         is recorded, every state of the run in the bag (the status can overtake states
         still queued for this recorder); or quiet for drain_timeout_s whatever is missing
         (a state lost upstream must not hold the bag open)."""
-        if self._states_due is None:
-            return False
+        if self._states_due is None or not self._states_recorded():
+            return False  # a recorder started after a run waits for the next one's states
         if quiet_ns >= self._drain_timeout_ns:
             return True
         return quiet_ns >= self._drain_quiet_ns and not self._missing_states()
+
+    def _states_recorded(self) -> bool:
+        """True once a TableState is in the bag, or if table_state is not recorded."""
+        return self._writer.message_counts.get(TABLE_STATE, 1) > 0
 
     def _missing_states(self) -> int:
         """TableStates of the completed run not in the bag (0 if table_state is not
