@@ -215,16 +215,13 @@ class ControllerNode(Node):
     def _announce_readiness(self) -> None:
         """Publish on controller_ready whenever readiness or the reference length changes.
 
-        Ready: the valve_command readers are matched and the reference's length is known
-        (a chunk taken in). A state whose setpoint has not arrived yet waits for it; a new
-        run's first chunks come only once the run has begun (the setpoint node streams by
-        the plant's progress), so readiness cannot wait for them."""
+        Ready: the reference's length is known (a chunk taken in). A state whose setpoint
+        has not arrived yet, or that comes before the expected valve_command readers are
+        matched, waits in order; so readiness waits for neither (a new run's first chunks
+        come only once the run has begun: the setpoint node streams by its progress)."""
         total = self._reference.total_steps or 0
-        waits = [what for what, missing in (
-            (f'{self.cfg["expected_subscribers"]} {VALVE_COMMAND} readers',
-             not self._readers_matched),
-            (f'the reference ({SETPOINT_CHUNK})', not total and self._hold_from is None))
-            if missing]
+        waits = ([] if total or self._hold_from is not None
+                 else [f'the reference ({SETPOINT_CHUNK})'])
         ready = not waits
         announcement = (ready, total, ', '.join(waits))
         if announcement == self._announced:
