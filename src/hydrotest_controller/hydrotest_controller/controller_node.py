@@ -257,7 +257,6 @@ class ControllerNode(Node):
         self._readers_matched = True
         while self._pending and self._ready(self._pending[0]['step']):
             self._answer(self._pending.popleft())
-        self._announce_readiness()
 
     def _ready(self, step: int) -> bool:
         return self._readers_matched and (
