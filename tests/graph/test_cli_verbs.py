@@ -2,10 +2,14 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
+import yaml
+
+from hydrotest_ros.topics import CONTROL_TOPICS
 
 pytestmark = pytest.mark.graph
 
@@ -50,3 +54,39 @@ def test_a_missing_bag_is_one_line_and_exit_code_2(ros_env, tmp_path, verb):
                           text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.splitlines() == [f'hydrotest {verb}: {missing}: no such bag']
+
+
+def _cut_copy(source: Path, target: Path) -> Path:
+    """The first half of `source` at `target`: a file its writer did not finish."""
+    data = source.read_bytes()
+    target.write_bytes(data[:len(data) // 2])
+    return target
+
+
+def test_play_and_report_on_a_bare_cut_file_point_to_bag_recover(ros_env, tmp_path):
+    cut = _cut_copy(REFERENCE_BAG / 'reference_1.mcap', tmp_path / 'cut.mcap')
+    hint = ('(cut: `hydrotest bag recover DIR` salvages its whole chunks, with cut.mcap in a '
+            'directory DIR of its own)')
+    for verb in ('play', 'report'):
+        proc = subprocess.run(['hydrotest', verb, str(cut)], env=ros_env, capture_output=True,
+                              text=True, timeout=120)
+        assert proc.returncode == 2, proc.stderr
+        lines = proc.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].endswith(hint), proc.stderr
+        assert 'Traceback' not in proc.stderr
+
+
+def test_play_of_a_bag_with_a_cut_file_replays_the_finalized_ones_and_says_so(processes,
+                                                                              tmp_path):
+    bag = tmp_path / 'reference'
+    shutil.copytree(REFERENCE_BAG, bag)
+    _cut_copy(bag / 'reference_2.mcap', bag / 'reference_3.mcap')   # not in metadata.yaml
+    play = processes.start('hydrotest', 'play', str(bag), '--rate', '0')
+    _, err = play.communicate(timeout=120)
+    assert play.returncode == 0, err
+    assert (f'{bag}: 1 cut file(s) not replayed (reference_3.mcap): `hydrotest bag recover '
+            f'{bag}` salvages their whole chunks') in err, err
+    info = yaml.safe_load((REFERENCE_BAG / 'metadata.yaml').read_text())
+    control = sum(t['message_count'] for t in info['rosbag2_bagfile_information'][
+        'topics_with_message_count'] if t['topic_metadata']['name'] in CONTROL_TOPICS)
+    assert f'replayed {control} messages' in err, err   # every one of the finalized files

@@ -72,12 +72,13 @@ def _play(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     """`hydrotest report BAG`: grades, and PNG plots of the six DOFs and the pressures."""
-    from hydrotest_bringup.bag.history import read_history
+    from hydrotest_bringup.bag.completeness import describe_completeness
+    from hydrotest_bringup.bag.history import read_run
     from hydrotest_bringup.bag.writer import report_file_names
     from hydrotest_bringup.plots import plot_history, plot_pressures
     from hydrotest_bringup.reporting import format_grades, grade_history
 
-    history = read_history(args.bag)
+    history, total_steps = read_run(args.bag)
     result = grade_history(history)
     out = Path(args.out or args.bag)
     name = Path(args.bag).name
@@ -85,6 +86,8 @@ def _report(args: argparse.Namespace) -> int:
              f'({100 * result.worst_tracking_error:.2f} %), decoupling '
              f'{result.decoupling_grade.value} ({100 * result.worst_coupling:.2f} %)')
     dofs, actuators = report_file_names(name)  # a bag with them can still be overwritten
+    print(describe_completeness(Path(args.bag), history.steps.size, int(history.steps[-1]),
+                                total_steps))
     print(format_grades(result))
     print(plot_history(history.times, history.z1, history.reference[:, 0], title, out / dofs))
     print(plot_pressures(history.times, history.pressure, history.command, f'{name}: actuators',

@@ -22,9 +22,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from hydrotest_bringup.bag.completeness import recover_hint, unrecovered_files
+from hydrotest_bringup.bag.history import unreadable_bag_message
 from hydrotest_bringup.echo_node import message_class
 from hydrotest_bringup.errors import BagError
 from hydrotest_ros.conversions import time_from_ns
@@ -71,8 +73,15 @@ class PlayerNode(Node):
             self._start_playback(cfg['rate'], cfg['clock_period_s'], cfg['wait_for_subscribers'])
 
     def _start_playback(self, rate: float, clock_period_s: float, wait_for: int) -> None:
+        cut = unrecovered_files(self.bag_path)
+        if cut:
+            self.get_logger().warning(f'{self.bag_path}: {len(cut)} cut file(s) not replayed '
+                                      f'({", ".join(cut)}): {recover_hint(self.bag_path)}')
         self._reader = AnyReader([self.bag_path])
-        self._reader.open()
+        try:
+            self._reader.open()
+        except AnyReaderError as exc:
+            raise BagError(unreadable_bag_message(self.bag_path, str(exc))) from None
         connections = [c for c in self._reader.connections if c.topic in CONTROL_TOPICS]
         self._replay_publishers = {
             c.topic: self.create_publisher(message_class(TOPIC_TYPES[c.topic]), c.topic,
@@ -138,7 +147,10 @@ def make_player() -> list[Node]:
     player = PlayerNode()
     if player.mode is PlayMode.ALL:
         return [player]
-    reference, dt = recorded_reference(player.bag_path)
+    try:
+        reference, dt = recorded_reference(player.bag_path)
+    except AnyReaderError as exc:
+        raise BagError(unreadable_bag_message(player.bag_path, str(exc))) from None
     return [player, SetpointNode('hydrotest_player_setpoints', samples=reference,
                                  parameter_overrides=[Parameter('dt', value=dt)])]
 

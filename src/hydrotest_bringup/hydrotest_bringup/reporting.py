@@ -6,7 +6,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydrotest_bringup.bag.history import RunHistory, iter_history
+from hydrotest_bringup.bag.completeness import describe_completeness
+from hydrotest_bringup.bag.history import RunBlocks, RunHistory
 from hydrotest_bringup.grading import GradeResult, RunGrader, grade_run
 
 DOF_NAMES = ('x', 'y', 'z', 'phi', 'theta', 'psi')
@@ -43,22 +44,27 @@ class BagGrades(NamedTuple):
     result: GradeResult
     steps: int        # TableStates graded
     saturated: int    # of their commands, the saturated ones
+    last_step: int    # of the states graded
+    total_steps: int | None   # of the run (its reference), None if not recorded
 
 
 def grade_bag(bag: str | Path, block_steps: int | None = None) -> BagGrades:
     """Grade the run in `bag`, read once block by block (hydrotest_bringup.bag.history;
     `block_steps` rows each): the memory of a block, whatever the length of the run."""
-    grader, steps, saturated = RunGrader(), 0, 0
-    for h in iter_history(bag, block_steps):
+    grader, steps, saturated, last_step = RunGrader(), 0, 0, -1
+    run = RunBlocks(bag, block_steps)
+    for h in run:
         grader.add(h.times, h.z1, h.reference[:, 0], h.z3, h.reference[:, 2])
         steps += h.steps.size
         saturated += int(np.sum(h.saturated))
-    return BagGrades(grader.result(), steps, saturated)
+        last_step = int(h.steps[-1])
+    return BagGrades(grader.result(), steps, saturated, last_step, run.total_steps)
 
 
 def print_bag_grades(bag: str | Path) -> GradeResult:
     """Print (and return) the grades of the run in `bag` (streamed: :func:`grade_bag`)."""
     grades = grade_bag(bag)
     print(f'{bag}: {grades.steps} steps, {grades.saturated} saturated commands')
+    print(describe_completeness(Path(bag), grades.steps, grades.last_step, grades.total_steps))
     print(format_grades(grades.result))
     return grades.result

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 
+from hydrotest_bringup.bag.completeness import is_cut, recover_hint, unrecovered_files
 from hydrotest_bringup.errors import BagError
 from hydrotest_model.reference_window import ReferenceWindow
 from hydrotest_setpoints.bag_source import SETPOINT, SETPOINT_CHUNK, chunk_samples
@@ -59,9 +60,17 @@ def read_history(bag: str | Path) -> RunHistory:
     The reference comes from the SetpointChunks (the complete signal) or, if those
     were not recorded, from the per-step Setpoints.
     """
-    blocks = list(iter_history(bag))
-    return RunHistory(**{f.name: np.concatenate([getattr(b, f.name) for b in blocks])
-                         for f in fields(RunHistory)})
+    return read_run(bag)[0]
+
+
+def read_run(bag: str | Path) -> tuple[RunHistory, int | None]:
+    """The run in `bag`, whole (:func:`read_history`), and its length [steps]
+    (:attr:`RunBlocks.total_steps`)."""
+    run = RunBlocks(bag)
+    blocks = list(run)
+    history = RunHistory(**{f.name: np.concatenate([getattr(b, f.name) for b in blocks])
+                            for f in fields(RunHistory)})
+    return history, run.total_steps
 
 
 def iter_history(bag: str | Path, block_steps: int | None = None) -> Iterator[RunHistory]:
@@ -73,28 +82,55 @@ def iter_history(bag: str | Path, block_steps: int | None = None) -> Iterator[Ru
     Raises
     ------
     BagError
-        No bag at ``bag``, one rosbags cannot read, no TableState, no reference recorded,
-        or a state without its step's reference.
+        No bag at ``bag``, one rosbags cannot read (a cut one: the message says how to
+        recover it), no TableState, no reference recorded, or a state without its step's
+        reference.
     """
-    bag = Path(bag)
+    return iter(RunBlocks(bag, block_steps))
+
+
+class RunBlocks:
+    """The blocks of :func:`iter_history` (iterate once), and the run's length once read."""
+
+    def __init__(self, bag: str | Path, block_steps: int | None = None) -> None:
+        self.bag = Path(bag)
+        self._join = _StepJoin(str(bag), block_steps or BLOCK_STEPS)
+
+    def __iter__(self) -> Iterator[RunHistory]:
+        return _read(self.bag, self._join)
+
+    @property
+    def total_steps(self) -> int | None:
+        """The test's length [steps] as the recorded SetpointChunks give it (None if only
+        Setpoints were recorded, or before the first chunk was read)."""
+        return self._join.reference.total_steps
+
+
+def _read(bag: Path, join: _StepJoin) -> Iterator[RunHistory]:
     if not bag.exists():
         raise BagError(f'{bag}: no such bag')
     try:
-        yield from _joined(bag, block_steps or BLOCK_STEPS)
+        yield from _joined(bag, join)
     except AnyReaderError as exc:  # not a builtin subclass: name the bag, one line
-        raise BagError(f'{bag}: {exc}') from None
+        raise BagError(unreadable_bag_message(bag, str(exc))) from None
 
 
-def _joined(bag: Path, block_steps: int) -> Iterator[RunHistory]:
-    """iter_history's reading and joining (its errors aside)."""
+def unreadable_bag_message(bag: Path, reason: str) -> str:
+    """One line for a bag that cannot be read as a run: the reason and, for a cut bag,
+    how to recover it (hydrotest_bringup.bag.completeness)."""
+    cut = unrecovered_files(bag) if bag.is_dir() else ([bag.name] if is_cut(bag) else [])
+    return f'{bag}: {reason}' + (f' (cut: {recover_hint(bag)})' if cut else '')
+
+
+def _joined(bag: Path, join: _StepJoin) -> Iterator[RunHistory]:
+    """The reading and joining of :func:`iter_history` (its errors aside)."""
     with AnyReader([bag]) as reader:
         recorded = {c.topic for c in reader.connections if c.msgcount}
         if TABLE_STATE not in recorded:
-            raise BagError(f'{bag}: no {TABLE_STATE} messages')
+            raise BagError(unreadable_bag_message(bag, f'no {TABLE_STATE} messages'))
         if not recorded & {SETPOINT, SETPOINT_CHUNK}:
             raise BagError(f'{bag}: neither {SETPOINT_CHUNK} nor {SETPOINT} recorded')
         source = SETPOINT_CHUNK if SETPOINT_CHUNK in recorded else SETPOINT
-        join = _StepJoin(str(bag), block_steps)
         wanted = [c for c in reader.connections if c.topic in (TABLE_STATE, VALVE_COMMAND,
                                                                source)]
         for conn, _, raw in reader.messages(connections=wanted):
