@@ -62,10 +62,10 @@ def test_the_controller_releases_the_chunks_behind_the_state_it_answers(ros):
     reader.create_subscription(ValveCommand, VALVE_COMMAND, lambda m: answered.append(m.step),
                                CONTROL_QOS)
     deadline = time.monotonic() + 30
-    while not controller._readers_matched:   # its valve_command reader, as in a graph
+    while not controller.core.readers_matched:   # its valve_command reader, as in a graph
         rclpy.spin_once(controller, timeout_sec=0.01)
         assert time.monotonic() < deadline, 'the reader of valve_command never matched'
-    n = controller.n_act
+    n = controller.core.n_act
     encoder = cdr.Encoder(cdr.TABLE_STATE, {'pressure': n, 'spool': n}, 'R')
     home, zero = resolve_rig('nominal_l8').x1_home, np.zeros(6)
     pressure = np.full(n, 2.2e6)
@@ -83,8 +83,8 @@ def test_the_controller_releases_the_chunks_behind_the_state_it_answers(ros):
 
     try:
         peak = _traced_peak_mb(feed)
-        assert controller._answered == (STREAMED - LEAD_CHUNKS) * CHUNK // 100
-        assert controller._rejected_states == controller._rejected_chunks == 0
+        assert controller.core.answered == (STREAMED - LEAD_CHUNKS) * CHUNK // 100
+        assert controller.core.rejected_states == controller.core.rejected_chunks == 0
         print(f'controller: traced peak {peak:.1f} MB while {STREAMED} chunks of a '
               f'{TOTAL}-step test went past')
         assert peak < BOUND_MB

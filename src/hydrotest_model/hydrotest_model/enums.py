@@ -53,6 +53,17 @@ NONLINEAR_PLANT = PlantModels()
 """The default model choice: nonlinear (1a), (2a), dynamic valve (4a), friction on."""
 
 
+class SupervisorState(IntEnum):
+    """Values of TableState.supervisor, the driver's safety state (DISARMED is never
+    published: nothing is). What the controller does in each state:
+    hydrotest_controller.controller_core."""
+
+    ACTIVE = 0
+    HOLD = 1
+    STOPPED = 2
+    DISARMED = 255
+
+
 class TimeMode(Enum):
     """How a run's time advances, and so where every node's stamps come from.
 

@@ -31,7 +31,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
-from hydrotest_model.enums import TimeMode
+from hydrotest_model.enums import SupervisorState, TimeMode
 from hydrotest_model.plant import Plant
 from hydrotest_model.reference_window import ReferenceWindow
 from hydrotest_msgs.msg import (
@@ -49,7 +49,6 @@ from hydrotest_plant.supervisor import (
     Action,
     Limits,
     Supervisor,
-    SupervisorState,
     Trip,
 )
 from hydrotest_ros import cdr

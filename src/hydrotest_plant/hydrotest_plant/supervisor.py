@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from hydrotest_model.enums import SupervisorState
 from hydrotest_model.kinematics import actuator_lengths
 from hydrotest_model.rig import Rig
 
@@ -33,15 +34,6 @@ class Action(enum.Enum):
     WARN = 'warn'
     HOLD = 'hold'
     STOP = 'stop'
-
-
-class SupervisorState(enum.IntEnum):
-    """Values of TableState.supervisor (DISARMED is never published: nothing is)."""
-
-    ACTIVE = 0
-    HOLD = 1
-    STOPPED = 2
-    DISARMED = 255
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hydrotest_model.enums import SupervisorState
 from hydrotest_model.kinematics import actuator_lengths
 from hydrotest_model.plant import Plant
 from hydrotest_model.rig import resolve_rig
@@ -13,7 +14,6 @@ from hydrotest_plant.supervisor import (
     Action,
     Limits,
     Supervisor,
-    SupervisorState,
 )
 
 RIG = resolve_rig('nominal_l8')

@@ -1,0 +1,219 @@
+"""ControllerCore: the supervisor transitions a driver can make, bad input, status clearing.
+
+The core runs with the real compiled law of nominal_l8 (Case II) against a heave sine
+reference; the measured state is the table at rest at home with the equilibrium pressures,
+the same in every run compared, so that two answers differ only by what the core decided.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hydrotest_controller.cases import Case
+from hydrotest_controller.controller_core import FAULT_CLEAR_S, ControllerCore
+from hydrotest_controller.gains import Gains
+from hydrotest_controller.hold import HoldTrajectory
+from hydrotest_controller.laws import ControlLaw
+from hydrotest_model.enums import SupervisorState
+from hydrotest_model.plant import equilibrium_pressures
+
+ACTIVE, HOLD, STOPPED = SupervisorState.ACTIVE, SupervisorState.HOLD, SupervisorState.STOPPED
+TOTAL, DT = 2000, 1e-4
+SETTINGS = {'bandwidth_hz': 20.0, 'hold_brake_s': 0.02, 'hold_min_duration_s': 0.2,
+            'hold_max_velocity': 0.5, 'hold_max_acceleration': 20.0}
+
+
+@pytest.fixture(scope='module')
+def law(rig_l8) -> ControlLaw:
+    return ControlLaw(rig_l8, Case.II, Gains.triple_pole(2.0 * np.pi * 20.0))
+
+
+def heave_reference(count: int = TOTAL) -> np.ndarray:
+    """z = 5 mm sin(2 pi 10 Hz t) and its first three derivatives, (count, 4, 6)."""
+    omega, amplitude = 2.0 * np.pi * 10.0, 5e-3
+    t = np.arange(count) * DT
+    block = np.zeros((count, 4, 6))
+    for m in range(4):
+        block[:, m, 2] = amplitude * omega**m * np.sin(omega * t + m * np.pi / 2)
+    return block
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+class Harness:
+    """A core with the whole reference and its readers matched; `run` feeds states."""
+
+    def __init__(self, law: ControlLaw) -> None:
+        self.faults: list[tuple[str, str]] = []
+        self.warnings: list[str] = []
+        self.clock = FakeClock()
+        self.core = ControllerCore(law, SETTINGS, lambda kind, text: self.faults.append(
+            (kind, text)), self.warnings.append, clock=self.clock)
+        assert self.core.take_block(0, TOTAL, DT, heave_reference()) == []
+        assert self.core.ready
+        assert self.core.match_readers() == []
+        self.pressure = equilibrium_pressures(law.rig)
+        self.answers = {}
+
+    def state(self, step: int, supervisor: int = ACTIVE, **values) -> dict:
+        state = {'step': step, 'supervisor': supervisor, 'position': np.zeros(6),
+                 'velocity': np.zeros(6), 'acceleration': np.zeros(6),
+                 'pressure': self.pressure}
+        state.update(values)
+        return state
+
+    def run(self, steps: range, supervisor: int = ACTIVE) -> np.ndarray:
+        """Feed the states of `steps`; their commands, (len, l)."""
+        out = []
+        for k in steps:
+            (answer,) = self.core.take_state(self.state(k, supervisor), k * 100_000)
+            assert answer.step == k and answer.stamp_ns == k * 100_000
+            self.answers[k] = answer
+            out.append(answer.command)
+        return np.array(out)
+
+
+def test_active_states_track_the_reference(law):
+    h = Harness(law)
+    commands = h.run(range(0, 50))
+    ref = heave_reference(50)
+    expected = [law.command_compiled(np.zeros(6), np.zeros(6), np.zeros(6), h.pressure,
+                                     ref[k]).u for k in range(50)]
+    np.testing.assert_array_equal(commands, expected)
+    assert h.core.status() == ('ok', 'ok') and not h.core.holding
+
+
+def test_hold_then_active_stays_on_the_ramp_and_does_not_jump_back_onto_the_test(law):
+    held_through = Harness(law)
+    held_through.run(range(0, 100))
+    all_hold = held_through.run(range(100, 200), HOLD)
+    tracking = Harness(law).run(range(0, 200))[100:]
+
+    h = Harness(law)
+    h.run(range(0, 100))
+    h.run(range(100, 150), HOLD)
+    resumed = h.run(range(150, 200), ACTIVE)
+    np.testing.assert_array_equal(resumed, all_hold[50:])
+    assert np.abs(resumed - tracking[50:]).max() > 0.1   # [V]: the live test is far off
+    assert h.core.holding
+    assert h.core.status() == ('warn', 'hold (until a new run starts at step 0)')
+    assert sum('hold from step' in w for w in h.warnings) == 1
+
+
+def test_a_second_hold_continues_the_first_ramp(law):
+    held_through = Harness(law)
+    held_through.run(range(0, 100))
+    all_hold = held_through.run(range(100, 300), HOLD)
+
+    h = Harness(law)
+    h.run(range(0, 100))
+    h.run(range(100, 150), HOLD)
+    h.run(range(150, 200), ACTIVE)
+    again = h.run(range(200, 300), HOLD)
+    np.testing.assert_array_equal(again, all_hold[100:])
+    assert [w for w in h.warnings if 'hold from step' in w][0].startswith('hold from step 100')
+    assert sum('hold from step' in w for w in h.warnings) == 1
+
+
+def test_the_hold_freezes_the_reference_of_its_first_step(law):
+    h = Harness(law)
+    h.run(range(0, 100))
+    first = h.run(range(100, 101), HOLD)[0]
+    ramp = HoldTrajectory(heave_reference()[100], np.zeros(6), SETTINGS['hold_brake_s'],
+                          SETTINGS['hold_max_velocity'], SETTINGS['hold_max_acceleration'],
+                          SETTINGS['hold_min_duration_s'])
+    expected = law.command_compiled(np.zeros(6), np.zeros(6), np.zeros(6), h.pressure,
+                                    ramp.sample(0.0)).u
+    np.testing.assert_array_equal(first, expected)
+
+
+def test_hold_stopped_active_nulls_then_ramps_from_the_measured_state(law):
+    h = Harness(law)
+    h.run(range(0, 100))
+    h.run(range(100, 120), HOLD)
+    stopped = h.run(range(120, 130), STOPPED)
+    assert not stopped.any() and not any(h.answers[k].saturated for k in range(120, 130))
+    assert not h.core.holding
+    sagged = {'position': np.array([0.0, 0.0, -2e-3, 0.0, 0.0, 0.0]),
+              'velocity': np.array([0.0, 0.0, -1e-2, 0.0, 0.0, 0.0])}
+    (answer,) = h.core.take_state(h.state(130, ACTIVE, **sagged), 130 * 100_000)
+    start = np.stack([sagged['position'], sagged['velocity'], np.zeros(6), np.zeros(6)])
+    ramp = HoldTrajectory(start, np.zeros(6), SETTINGS['hold_brake_s'],
+                          SETTINGS['hold_max_velocity'], SETTINGS['hold_max_acceleration'],
+                          SETTINGS['hold_min_duration_s'])
+    expected = law.command_compiled(sagged['position'], sagged['velocity'], np.zeros(6),
+                                    h.pressure, ramp.sample(0.0)).u
+    np.testing.assert_array_equal(answer.command, expected)
+    assert h.warnings[-1].startswith('hold from step 130')
+    assert h.core.holding
+
+
+def test_stopped_then_active_without_a_hold_does_not_resume_the_test(law):
+    h = Harness(law)
+    h.run(range(0, 100))
+    h.run(range(100, 110), STOPPED)
+    h.run(range(110, 120), ACTIVE)
+    assert h.core.holding and h.warnings[-1].startswith('hold from step 110')
+
+
+def test_a_new_run_clears_the_hold(law):
+    fresh = Harness(law).run(range(0, 50))
+    h = Harness(law)
+    h.run(range(0, 100))
+    h.run(range(100, 150), HOLD)
+    np.testing.assert_array_equal(h.run(range(0, 50)), fresh)
+    assert not h.core.holding and h.core.status() == ('ok', 'ok')
+    assert any('new run' in w for w in h.warnings)
+
+
+def test_rejected_states_get_null_unsaturated_answers_and_the_error_clears(law):
+    h = Harness(law)
+    h.run(range(0, 10))
+    velocity = np.zeros(6)
+    velocity[2] = np.nan
+    (nan_answer,) = h.core.take_state(h.state(10, velocity=velocity), 10 * 100_000)
+    (old_answer,) = h.core.take_state(h.state(5), 11 * 100_000)
+    for answer in (nan_answer, old_answer):
+        assert not answer.command.any() and answer.saturated is False
+    assert [kind for kind, _ in h.faults] == ['non-finite', 'order']
+    assert h.core.rejected_states == 2
+    level, message = h.core.status()
+    assert level == 'error' and 'not after step 10' in message
+    h.clock.now += FAULT_CLEAR_S
+    assert h.core.status() == ('ok', 'ok')
+    assert h.core.rejected_states == 2 and 'not after step 10' in h.core.last_fault
+    h.run(range(11, 20))   # the run goes on, tracking
+
+
+def test_a_rejected_block_holds_from_its_step_and_stays_an_error(law):
+    h = Harness(law)
+    bad = heave_reference(100)
+    bad[:, 0, 2] = 0.3    # [m]: beyond the stroke
+    h.core.take_block(1000, TOTAL, DT, bad)
+    assert h.core.rejected_chunks == 1 and 'rejected setpoint chunk at step 1000' in h.faults[-1][1]
+    h.run(range(0, 1000))
+    assert not h.core.holding
+    h.run(range(1000, 1010))
+    assert h.core.holding
+    assert h.warnings[-1].startswith('hold from step 1000')
+    h.clock.now += 10 * FAULT_CLEAR_S
+    assert h.core.status()[0] == 'error'
+
+
+def test_states_wait_in_order_for_readers_and_setpoints(law):
+    core = ControllerCore(law, SETTINGS, lambda *_: None, lambda _: None)
+    h = Harness(law)
+    assert not core.ready
+    for k in range(3):
+        assert core.take_state(h.state(k), k * 100_000) == []
+    assert [a.step for a in core.take_block(0, TOTAL, DT, heave_reference()[:2])] == []
+    assert core.ready
+    assert [a.step for a in core.match_readers()] == [0, 1]   # step 2 has no setpoint yet
+    assert [a.step for a in core.take_block(2, TOTAL, DT, heave_reference()[2:])] == [2]
+    assert len(core.pending) == 0
