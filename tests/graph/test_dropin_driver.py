@@ -5,12 +5,14 @@ and the driver contract: it shares no code with the plant or the model.
 """
 from __future__ import annotations
 
-import json
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from graph_helpers import JsonEvents
 
+from hydrotest_plant.plant_node import PARAMS as PLANT_PARAMS
 from hydrotest_setpoints.signal_set import load_signal_set, signal_set_path
 from hydrotest_setpoints.signals import sample
 
@@ -21,26 +23,54 @@ pytestmark = pytest.mark.graph
 
 RIG_FILE = (Path(__file__).resolve().parents[2] / 'src' / 'hydrotest_model' / 'hydrotest_model'
             / 'rigs' / 'nominal_l8.yaml')
-STEPS, RATE_HZ = 2000, 1000.0
+DURATION_S = 2.0
+KILL_AFTER_S, AFTER_KILL_S = 1.0, 6.0   # a dead reader's samples pile up for seconds
+DEFAULT_WATCHDOG_S = next(p.default for p in PLANT_PARAMS if p.name == 'command_timeout_s')
+HIGHEST_RATE_HZ = 2000.0   # README, "Driver contract": every state answered, p99 < 1 period
 
 
-def test_controller_controls_a_standin_driver_in_wall_time(processes):
-    processes.start('hydrotest', 'run', 'hydrotest_controller', 'controller')
+def _drive(processes, rate_hz: float, duration_s: float = DURATION_S,
+           recorder_bag: Path | None = None) -> dict:
+    """The controller and setpoint node against the stand-in at `rate_hz` for `duration_s`;
+    with a recorder of both control topics, SIGKILLed KILL_AFTER_S into the run, if
+    `recorder_bag`. The stand-in's summary."""
+    steps = round(duration_s * rate_hz)
+    processes.start('hydrotest', 'run', 'hydrotest_controller', 'controller', '--ros-args',
+                    '-p', 'time_mode:=wall')
     processes.start('hydrotest', 'run', 'hydrotest_setpoints', 'setpoints', '--ros-args',
-                    '-p', f'dt:={1.0 / RATE_HZ}', '-p', 'expected_subscribers:=1',
-                    '-p', 'publish_setpoint:=false')
-    driver = processes.start_node_script('standin_driver', str(RIG_FILE), str(STEPS),
-                                         str(RATE_HZ))
-    line = driver.stdout.readline()
-    assert line, driver.communicate()[1][-3000:]  # the driver ended without a summary
-    summary = json.loads(line)
-    print(f"stand-in driver: waited {summary['waits']} times ({summary['wait_s']} s) for the "
-          f"controller to catch up, {summary['stale_periods']} of {STEPS} periods with the "
-          f"command nulled, last answer {summary['answer_wait_s']} s after the last period")
+                    '-p', f'dt:={1.0 / rate_hz}', '-p', 'expected_subscribers:=1',
+                    '-p', 'publish_setpoint:=false', '-p', 'time_mode:=wall')
+    recorder = None
+    if recorder_bag is not None:
+        recorder = processes.start(
+            'hydrotest', 'run', 'hydrotest_bringup', 'recorder', '--ros-args',
+            '-p', f'bag_path:={recorder_bag}', '-p', 'time_mode:=wall',
+            '-p', 'topics:=[/hydrotest/table_state,/hydrotest/valve_command]')
+    readers = 2 if recorder is None else 3   # controller, setpoint node (wall), recorder
+    driver = processes.start_node_script('standin_driver', str(RIG_FILE), str(steps),
+                                         str(rate_hz), str(readers))
+    events = JsonEvents(driver)
+    events.next_event('running', 120)
+    if recorder is not None:
+        time.sleep(KILL_AFTER_S)   # aims the kill (anywhere early in the run would do)
+        recorder.kill()
+        recorder.wait(timeout=10)
+    summary = events.next_event('summary', 600)
+    print(f"stand-in driver at {rate_hz:.0f} Hz{' (recorder SIGKILLed)' if recorder else ''}: "
+          f"answer latency p50 {summary['latency_ms']['p50']} ms, p99 "
+          f"{summary['latency_ms']['p99']} ms, max {summary['latency_ms']['max']} ms; "
+          f"largest gap between commands {summary['max_command_gap_ms']} ms; waited "
+          f"{summary['waits']} times ({summary['wait_s']} s) for the controller, "
+          f"{summary['stale_periods']} of {steps} periods with the command nulled")
     assert summary['commands_finite'], summary
     assert summary['stamps_copied'], summary  # every ValveCommand carried its state's stamp
     # every state answered, once (the driver waits for the last answer, late or not)
-    assert (summary['answered'], summary['last_answered_step']) == (STEPS, STEPS - 1), summary
+    assert (summary['answered'], summary['last_answered_step']) == (steps, steps - 1), summary
+    return summary
+
+
+def test_controller_controls_a_standin_driver_in_wall_time(processes):
+    summary = _drive(processes, 1000.0)
     # it is controlled: the stand-in table responds to the burst in x and stays bounded. The
     # stand-in (ideal flow sources, no oil column) is not the model the law inverts, and the
     # response depends on how late each answer is applied: with the law in-process and the
@@ -48,9 +78,21 @@ def test_controller_controls_a_standin_driver_in_wall_time(processes):
     # x peak is 0.14-0.54 x the reference's for a fixed lag, 0.6-5.6 x for random lag
     # patterns, and no axis exceeds 5.8 x; graph runs: 0.45-4.3 x. So the bounds are about
     # response and boundedness, not tracking quality.
-    reference = sample(load_signal_set(signal_set_path('standard')).signal(), 1.0 / RATE_HZ,
-                       STEPS)
+    reference = sample(load_signal_set(signal_set_path('standard')).signal(), 1e-3,
+                       round(DURATION_S * 1000.0))
     reference_peak = np.max(np.abs(reference[:, 0, :]), axis=0)
     print(f"x peak {summary['peak'][0] / reference_peak[0]:.2f} x the reference's")
     assert summary['peak'][0] > 0.05 * reference_peak[0], summary
     assert max(summary['peak']) < 10.0 * reference_peak.max(), summary
+
+
+def test_the_highest_stated_rate_answers_every_state(processes):
+    _drive(processes, HIGHEST_RATE_HZ)
+
+
+@pytest.mark.parametrize('rate_hz', [1000.0, HIGHEST_RATE_HZ])
+def test_a_recorder_killed_mid_run_does_not_stall_the_commands(processes, tmp_path, rate_hz):
+    """SIGKILL of a recorder of both control topics: every state is still answered, and
+    no gap between commands reaches the plant's default watchdog (DEFAULT_WATCHDOG_S)."""
+    summary = _drive(processes, rate_hz, KILL_AFTER_S + AFTER_KILL_S, tmp_path / 'bag')
+    assert summary['max_command_gap_ms'] < 1e3 * DEFAULT_WATCHDOG_S, summary

@@ -49,6 +49,9 @@ def _up(args: argparse.Namespace) -> int:
                                             for name, us in result.cpu_us_per_step.items()))
     print(f'wake-up latency request (PM QoS): {result.wakeup_latency}; CPU affinity: '
           + (', '.join(f'{name} {cpu}' for name, cpu in result.cpus.items()) or 'none'))
+    if result.command_age_ms:   # wall time: what the watchdog (command_timeout_s) saw
+        print('command age at the plant\'s ticks [ms]: ' + ', '.join(
+            f'{name} {ms:.2f}' for name, ms in result.command_age_ms.items()))
     if result.bag is not None:
         print_bag_grades(result.bag)
     if result.supervisor == 'stopped':  # the test did not run as configured

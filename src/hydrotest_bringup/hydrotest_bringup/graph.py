@@ -20,7 +20,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from hydrotest_bringup.affinity import available_cpus, cpu_plan, pin_process
@@ -145,6 +145,7 @@ class RunResult:
     bag: Path | None
     supervisor: str = 'active'          # the plant's supervisor at completion, and why
     supervisor_reason: str = ''
+    command_age_ms: dict[str, float] = field(default_factory=dict)   # wall time (monitor)
 
 
 def start_processes(cfg: GraphConfig, cpus: dict[tuple[str, str], int] | None = None
@@ -220,7 +221,7 @@ def run_graph(cfg: GraphConfig, progress: bool = True) -> RunResult:
     return RunResult(result.wall_s, result.steps, result.real_time_factor, result.us_per_step,
                      result.cpu_us_per_step, result.wakeup_latency,
                      {key[1]: cpu for key, cpu in cpus.items()}, cfg.bag, result.supervisor,
-                     result.supervisor_reason)
+                     result.supervisor_reason, result.command_age_ms)
 
 
 def _composed_arguments(cfg: GraphConfig) -> list[str]:

@@ -5,7 +5,7 @@ import os
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -25,6 +25,7 @@ NODE_NAMES = {
     ('hydrotest_bringup', 'recorder'): 'hydrotest_recorder',
 }
 PLANT_STATUS = 'hydrotest: plant'
+AGE_PREFIX = 'command_age_'   # command_age_<p50|p99|p99.9|max>_ms of the plant's completion
 RECORDER_STATUS = 'hydrotest: recorder'
 
 
@@ -34,7 +35,9 @@ class MonitorResult:
     the mean microseconds per step of each phase of the lockstep period; and the CPU time
     per step of every node process (or of this process for a composed graph) from the
     start of the run to its completion [us]; what the plant's wake-up latency request got
-    (hydrotest_ros.wakeup_latency); the supervisor's state at completion and why."""
+    (hydrotest_ros.wakeup_latency); the supervisor's state at completion and why; in wall
+    time the newest command's age at the plant's ticks (p50, p99, p99.9, max [ms];
+    hydrotest_plant.command_age)."""
 
     wall_s: float
     steps: int
@@ -44,6 +47,7 @@ class MonitorResult:
     wakeup_latency: str
     supervisor: str = 'active'
     supervisor_reason: str = ''
+    command_age_ms: dict[str, float] = field(default_factory=dict)
 
 
 def cpu_seconds(procs: dict[tuple[str, str], subprocess.Popen]) -> dict[str, float]:
@@ -139,7 +143,9 @@ class GraphMonitor(Node):
                              float(self.completion['real_time_factor']), phases, cpu,
                              self.completion.get('wakeup_latency', 'unknown'),
                              self.completion.get('supervisor', 'unknown'),
-                             self.completion.get('supervisor_reason', ''))
+                             self.completion.get('supervisor_reason', ''),
+                             {k[len(AGE_PREFIX):-len('_ms')]: float(v)
+                              for k, v in self.completion.items() if k.startswith(AGE_PREFIX)})
 
     def _progress(self) -> str:
         """The progress line: steps done of the run, RTF, the plant's and recorder's state."""

@@ -9,7 +9,7 @@ hydrotest_plant:
     wall_rate_hz: 1000.0         # Hz, wall mode across processes
     expected_subscribers: 1      # barrier: table_state readers (controller, + recorder, ...)
     wait_for_controller: true    # barrier: a controller ready on /hydrotest/controller_ready
-    command_timeout_s: 0.01      # s, wall-mode watchdog (settable: ros2 param set)
+    command_timeout_s: 0.1       # s, wall-mode watchdog (settable: ros2 param set)
     lockstep_command_timeout_s: 5.0  # s, no command for the current step: stop, re-send
     clock_period_steps: 10       # /clock at 1 kHz of simulated time
     auto_arm: false               # true: armed once the graph is up; false: call /hydrotest/arm

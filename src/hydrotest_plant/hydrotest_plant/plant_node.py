@@ -41,6 +41,7 @@ from hydrotest_msgs.msg import (
     TableState,
     ValveCommand,
 )
+from hydrotest_plant.command_age import CommandAges
 from hydrotest_plant.config import limit_values, plant_config
 from hydrotest_plant.supervisor import (
     DEFAULT_LIMITS,
@@ -88,8 +89,9 @@ PARAMS = (
     Param('substeps', 0, 'RK4 sub-steps per period; 0: from the stiffest pole', 0, 1000),
     TIME_MODE_PARAM,
     Param('wall_rate_hz', 1000.0, 'step rate in wall mode [Hz]', 1.0, 20000.0),
-    Param('command_timeout_s', 0.01, 'wall mode watchdog (limit command_staleness): a command '
-          'older than this stops the rig, valves at null [s]', 1e-4, 10.0, read_only=False),
+    Param('command_timeout_s', 0.1, 'wall mode watchdog (limit command_staleness): a command '
+          'older than this stops the rig, valves at null [s]; set it from the command ages '
+          'this host shows (README, Safety)', 1e-4, 10.0, read_only=False),
     Param('lockstep_command_timeout_s', 5.0, 'lockstep (and wall time\'s state 0): no command '
           'for the current step for this long (wall time) stops the rig and re-sends the '
           'state [s]', 0.1, 3600.0),
@@ -154,6 +156,7 @@ class PlantNode(Node):
         self._state = RunState.WAITING
         self._saturated = self._rejected = 0
         self._last_saturated = False
+        self._command_ages = CommandAges()   # wall time: the newest command's age per tick
         self._last_command_step = -1
         self._faults = FaultLog(self.get_logger().warning)
         self._last_command_wall = self._run_started = 0.0
@@ -305,6 +308,7 @@ class PlantNode(Node):
         self._state = RunState.WAITING
         self._saturated = self._rejected = 0
         self._last_saturated = False
+        self._command_ages = CommandAges()
         self._last_command_step = -1
         if self._wall_timer is not None:
             self.destroy_timer(self._wall_timer)
@@ -391,7 +395,9 @@ class PlantNode(Node):
                                                  clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _wall_tick(self) -> None:
-        self._advance(staleness_s=time.monotonic() - self._last_command_wall)
+        staleness_s = time.monotonic() - self._last_command_wall
+        self._command_ages.add(staleness_s)
+        self._advance(staleness_s=staleness_s)
 
     def _check_command_stall(self) -> None:
         """Lockstep (or wall time's state 0) with no command for the current step for too
@@ -474,6 +480,7 @@ class PlantNode(Node):
             'real_time_factor': f'{self.plant.step_index * self.cfg.dt / wall:.4f}',
             'supervisor': self.supervisor.state.name.lower(),
             'supervisor_reason': self.supervisor.reason,
+            **self._command_ages.summary_ms(),
             **{f'us_per_step:{phase}': f'{us:.1f}' for phase, us in
                self._timer.per_step_us(self.plant.step_index, total=True).items()}}
         if self._wall_timer is not None:
@@ -531,6 +538,7 @@ class PlantNode(Node):
                  'publish_failures': sum(p.failures for p in (
                      self._state_pub, self._actuator_pub, self._clock_pub, self._diag_pub)),
                  'last_fault': self._faults.last_text}
+        pairs.update(self._command_ages.summary_ms())
         pairs.update({f'trips:{name}': n for name, n in supervisor.trips.items() if n})
         pairs.update({f'limit:{spec.name}': f'{value:.6g}'
                       for spec, value in zip(LIMITS, supervisor.values, strict=True)})

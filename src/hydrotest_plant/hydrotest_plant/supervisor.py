@@ -82,7 +82,7 @@ DEFAULT_LIMITS = {
     'tracking_error': (0.01, Action.HOLD),
     'angular_tracking_error': (0.02, Action.HOLD),
     'saturation_time': (0.05, Action.HOLD),
-    'command_staleness': (0.01, Action.STOP),
+    'command_staleness': (0.1, Action.STOP),   # = command_timeout_s (README, Safety)
 }
 
 

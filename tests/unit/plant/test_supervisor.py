@@ -72,7 +72,7 @@ def _offset(out, dof: int, value: float):
         np.arange(8) == 6, RIG.stroke - 0.005, 0.0)}, SupervisorState.STOPPED),
     ('tracking_error', lambda o: {'ref': np.r_[o.z1[:3] + [0, 0.02, 0], o.z1[3:]]},
      SupervisorState.HOLD),
-    ('command_staleness', lambda o: {'staleness': 0.02}, SupervisorState.STOPPED),
+    ('command_staleness', lambda o: {'staleness': 0.2}, SupervisorState.STOPPED),
 ])
 def test_each_limit_trips_with_its_default_action(rest, limit, kwargs_of, expected_state):
     sup = _armed()
