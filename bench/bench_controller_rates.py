@@ -35,6 +35,7 @@ def _driver(rate_hz: float, steps: int, ready, out) -> None:
     import numpy as np
     import rclpy
     from rclpy.experimental import EventsExecutor
+    from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
     from hydrotest_msgs.msg import TableState, ValveCommand
     from hydrotest_ros import cdr
@@ -42,6 +43,7 @@ def _driver(rate_hz: float, steps: int, ready, out) -> None:
 
     rclpy.init()
     node = rclpy.create_node('bench_driver')
+    publish_failures = 0
     sent = np.full(steps, np.nan)
     answered = np.full(steps, np.nan)
 
@@ -70,13 +72,17 @@ def _driver(rate_hz: float, steps: int, ready, out) -> None:
                 break
             executor.spin_once(timeout_sec=min(wait, 0.001))
         sent[k] = time.perf_counter()
-        pub.publish(encoder.encode(round(k * period * 1e9), step=k, position=z, velocity=z,
-                                   acceleration=z, pressure=p, spool=p, supervisor=0))
+        try:   # a full history (the controller far behind) blocks, then raises
+            pub.publish(encoder.encode(round(k * period * 1e9), step=k, position=z,
+                                       velocity=z, acceleration=z, pressure=p, spool=p,
+                                       supervisor=0))
+        except _rclpy.RCLError:
+            publish_failures += 1
     deadline = time.perf_counter() + 10.0
     while np.isnan(answered[-1]) and time.perf_counter() < deadline:
         executor.spin_once(timeout_sec=0.01)
     latency_ms = 1e3 * (answered - sent)[~np.isnan(answered)]
-    out.put({'answered': int(latency_ms.size),
+    out.put({'answered': int(latency_ms.size), 'publish_failures': publish_failures,
              'p50': float(np.percentile(latency_ms, 50)) if latency_ms.size else float('nan'),
              'p99': float(np.percentile(latency_ms, 99)) if latency_ms.size else float('nan'),
              'max': float(latency_ms.max()) if latency_ms.size else float('nan'),
@@ -137,6 +143,8 @@ def _controller(rate_hz: float, steps: int) -> dict:
             wall_start = time.perf_counter()
         if not out.empty():
             result = out.get()
+        elif not driver.is_alive() and out.empty():
+            raise SystemExit(f'the driver at {rate_hz:.0f} Hz ended without its figures')
     cpu_s, answered = _cpu_s() - cpu_start, node.core.answered - answered_start
     wall_s = time.perf_counter() - wall_start
     driver.join()
@@ -159,7 +167,8 @@ def main() -> None:
         ok = figures['answered'] == figures['steps'] and figures['p99'] < 1e3 / rate_hz
         kept_up += [rate_hz] if ok else []
         phases = ', '.join(f'{name} {us:.1f}' for name, us in figures['us_per_state'].items())
-        line = (f"{rate_hz:6.0f} Hz: {figures['answered']}/{figures['steps']} answered, "
+        line = (f"{rate_hz:6.0f} Hz: {figures['answered']}/{figures['steps']} answered "
+                f"({figures['publish_failures']} publish failures), "
                 f"latency p50 {figures['p50']:.3f} ms, p99 {figures['p99']:.3f} ms, max "
                 f"{figures['max']:.3f} ms; controller CPU "
                 f"{figures['controller_cpu_us_per_state']:.0f} us per state "

@@ -26,7 +26,8 @@ RIG_FILE = (Path(__file__).resolve().parents[2] / 'src' / 'hydrotest_model' / 'h
 DURATION_S = 2.0
 KILL_AFTER_S, AFTER_KILL_S = 1.0, 6.0   # a dead reader's samples pile up for seconds
 DEFAULT_WATCHDOG_S = next(p.default for p in PLANT_PARAMS if p.name == 'command_timeout_s')
-HIGHEST_RATE_HZ = 2000.0   # README, "Driver contract": every state answered, p99 < 1 period
+STATED_RATE_HZ = 1000.0   # README, "Driver contract": the highest rate with p99 < 1 period
+ABOVE_RATE_HZ = 2000.0    # every state still answered, later (bench_controller_rates.py)
 
 
 def _drive(processes, rate_hz: float, duration_s: float = DURATION_S,
@@ -69,8 +70,8 @@ def _drive(processes, rate_hz: float, duration_s: float = DURATION_S,
     return summary
 
 
-def test_controller_controls_a_standin_driver_in_wall_time(processes):
-    summary = _drive(processes, 1000.0)
+def test_controller_controls_a_standin_driver_at_the_stated_rate(processes):
+    summary = _drive(processes, STATED_RATE_HZ)
     # it is controlled: the stand-in table responds to the burst in x and stays bounded. The
     # stand-in (ideal flow sources, no oil column) is not the model the law inverts, and the
     # response depends on how late each answer is applied: with the law in-process and the
@@ -78,19 +79,19 @@ def test_controller_controls_a_standin_driver_in_wall_time(processes):
     # x peak is 0.14-0.54 x the reference's for a fixed lag, 0.6-5.6 x for random lag
     # patterns, and no axis exceeds 5.8 x; graph runs: 0.45-4.3 x. So the bounds are about
     # response and boundedness, not tracking quality.
-    reference = sample(load_signal_set(signal_set_path('standard')).signal(), 1e-3,
-                       round(DURATION_S * 1000.0))
+    reference = sample(load_signal_set(signal_set_path('standard')).signal(),
+                       1.0 / STATED_RATE_HZ, round(DURATION_S * STATED_RATE_HZ))
     reference_peak = np.max(np.abs(reference[:, 0, :]), axis=0)
     print(f"x peak {summary['peak'][0] / reference_peak[0]:.2f} x the reference's")
     assert summary['peak'][0] > 0.05 * reference_peak[0], summary
     assert max(summary['peak']) < 10.0 * reference_peak.max(), summary
 
 
-def test_the_highest_stated_rate_answers_every_state(processes):
-    _drive(processes, HIGHEST_RATE_HZ)
+def test_above_the_stated_rate_every_state_is_still_answered(processes):
+    _drive(processes, ABOVE_RATE_HZ)
 
 
-@pytest.mark.parametrize('rate_hz', [1000.0, HIGHEST_RATE_HZ])
+@pytest.mark.parametrize('rate_hz', [STATED_RATE_HZ, ABOVE_RATE_HZ])
 def test_a_recorder_killed_mid_run_does_not_stall_the_commands(processes, tmp_path, rate_hz):
     """SIGKILL of a recorder of both control topics: every state is still answered, and
     no gap between commands reaches the plant's default watchdog (DEFAULT_WATCHDOG_S)."""
