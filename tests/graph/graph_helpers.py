@@ -24,10 +24,9 @@ import yaml
 T = TypeVar('T')
 WATCHDOG_S = 0.25
 """The wall-time watchdog (command_timeout_s) of the graph tests that run one, not the shipped
-10 ms: on a busy 2-core machine a 1 kHz graph has scheduling gaps of 10-20 ms several times
-a second (with two CPU-bound processes beside it, `hydrotest up --time-mode wall` tripped a
-10 ms watchdog nine times in its one second), and a trip that load causes is not what the
-tests are about. At WATCHDOG_S only a stopped controller (or a late first answer, which the
+0.1 s: on a busy 2-core machine a 1 kHz graph has scheduling gaps of 10-50 ms (README,
+"Safety"), the suite loads the machine more than that, and a trip that load causes is not
+what the tests are about. At WATCHDOG_S only a stopped controller (or a late first answer, which the
 plant must not count) trips it; a longer gap still does, physically: those tests are retried."""
 DOMAIN_IDS = range(1, 101)
 DOMAIN_LOCKS = Path(tempfile.gettempdir()) / 'hydrotest-ros-domains'

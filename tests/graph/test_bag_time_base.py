@@ -69,7 +69,7 @@ def test_a_lockstep_bag_spans_the_simulated_run(ros_env, tmp_path, layout):
 @pytest.mark.parametrize('layout', ['processes', 'loop', 'composed'])
 def test_a_wall_time_bag_lies_in_the_wall_time_of_its_run(ros_env, tmp_path, layout):
     bag = tmp_path / 'bag'
-    # what is tested is the time base, not the 10 ms watchdog on a busy machine
+    # what is tested is the time base, not the watchdog on a busy machine
     params = tmp_path / 'params.yaml'
     params.write_text('hydrotest_plant:\n  ros__parameters:\n    command_timeout_s: 1.0\n')
     before, after = run_up(ros_env, bag, '--layout', layout, '--time-mode', 'wall',

@@ -1,8 +1,8 @@
 """Wall-time mode: the plant's watchdog nulls the valves when the controller stops (issue 5),
 the wall clock starts with the answer to state 0, `hydrotest up` runs the rig in real time.
 
-The watchdog is graph_helpers.WATCHDOG_S (0.25 s), not the shipped 10 ms: on a busy machine
-load trips that one.
+The watchdog is graph_helpers.WATCHDOG_S (0.25 s), not the shipped 0.1 s: the suite loads
+the machine more than the figures that default was set from.
 """
 from __future__ import annotations
 
