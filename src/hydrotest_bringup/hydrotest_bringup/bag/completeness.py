@@ -9,10 +9,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
 from mcap.writer import MCAP0_MAGIC
 
-from hydrotest_bringup.bag.metadata import METADATA_FILE
+from hydrotest_bringup.bag.metadata import read_metadata
 
 
 def is_cut(path: Path) -> bool:
@@ -31,11 +30,7 @@ def unrecovered_files(bag: Path) -> list[str]:
     are cut (sorted names; [] for a bare .mcap or a bag as its writer finished it)."""
     if not bag.is_dir():
         return []
-    try:
-        listed = set(yaml.safe_load((bag / METADATA_FILE).read_text())
-                     ['rosbag2_bagfile_information']['relative_file_paths'] or [])
-    except (OSError, yaml.YAMLError, KeyError, TypeError):
-        listed = set()
+    listed = set(read_metadata(bag).get('relative_file_paths') or [])
     return sorted(p.name for p in bag.glob('*.mcap') if p.name not in listed or is_cut(p))
 
 

@@ -98,6 +98,16 @@ def metadata_document(topics: list[TopicInfo], files: list[FileInfo],
     }}
 
 
+def read_metadata(bag_dir: Path) -> dict:
+    """The rosbag2_bagfile_information mapping of ``bag_dir``'s metadata.yaml ({} if it is
+    missing or unreadable: a crash can leave a bag without one)."""
+    try:
+        doc = yaml.safe_load((bag_dir / METADATA_FILE).read_text())
+        return dict(doc['rosbag2_bagfile_information'])
+    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError):
+        return {}
+
+
 def write_metadata(bag_dir: Path, document: dict) -> None:
     """Write metadata.yaml atomically (temp file, fsync, rename): never a half-written file."""
     tmp = bag_dir / f'.{METADATA_FILE}.tmp'

@@ -27,10 +27,10 @@ from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
 from zstandard import ZstdError
 
 from hydrotest_bringup.bag.metadata import (
-    METADATA_FILE,
     FileInfo,
     TopicInfo,
     metadata_document,
+    read_metadata,
     write_metadata,
 )
 from hydrotest_bringup.bag.schemas import type_description_hash
@@ -145,14 +145,6 @@ def _rebuild(path: Path, scan: _Scan) -> None:
     tmp.replace(path)
 
 
-def _old_metadata(bag_dir: Path) -> dict:
-    try:
-        doc = yaml.safe_load((bag_dir / METADATA_FILE).read_text())
-        return dict(doc['rosbag2_bagfile_information'])
-    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError):
-        return {}
-
-
 def _topic_info(channel: Channel, schema: Schema | None, old_hashes: dict[str, str]) -> TopicInfo:
     type_name = schema.name if schema else ''
     digest = old_hashes.get(channel.topic, '')  # what was recorded beats what is installed now
@@ -198,7 +190,7 @@ def recover_bag(bag_dir: str | Path) -> RecoveryReport:
     for path, scan in zip(paths, scans, strict=True):
         if not scan.complete:
             _aside(path)  # refuse before changing anything
-    old = _old_metadata(bag_dir)
+    old = read_metadata(bag_dir)
     old_hashes = {t['topic_metadata']['name']: t['topic_metadata'].get('type_description_hash', '')
                   for t in old.get('topics_with_message_count', [])}
     custom_data = dict(old.get('custom_data') or {})
