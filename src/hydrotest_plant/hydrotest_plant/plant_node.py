@@ -89,9 +89,10 @@ PARAMS = (
     Param('substeps', 0, 'RK4 sub-steps per period; 0: from the stiffest pole', 0, 1000),
     TIME_MODE_PARAM,
     Param('wall_rate_hz', 1000.0, 'step rate in wall mode [Hz]', 1.0, 20000.0),
-    Param('command_timeout_s', 0.1, 'wall mode watchdog (limit command_staleness): a command '
-          'older than this stops the rig, valves at null [s]; set it from the command ages '
-          'this host shows (README, Safety)', 1e-4, 10.0, read_only=False),
+    Param('command_timeout_s', DEFAULT_LIMITS['command_staleness'][0], 'wall mode watchdog '
+          '(limit command_staleness): a command older than this stops the rig, valves at '
+          'null [s]; set it from the command ages this host shows (README, Safety)', 1e-4,
+          10.0, read_only=False),
     Param('lockstep_command_timeout_s', 5.0, 'lockstep (and wall time\'s state 0): no command '
           'for the current step for this long (wall time) stops the rig and re-sends the '
           'state [s]', 0.1, 3600.0),
@@ -152,12 +153,7 @@ class PlantNode(Node):
         # reference_window: the chunks behind the plant released)
         self._reference_position = ReferenceWindow()
         self._no_reference = np.full(6, np.nan)
-        self._completion: dict[str, str] = {}
-        self._state = RunState.WAITING
-        self._saturated = self._rejected = 0
-        self._last_saturated = False
-        self._command_ages = CommandAges()   # wall time: the newest command's age per tick
-        self._last_command_step = -1
+        self._reset_run_figures()
         self._faults = FaultLog(self.get_logger().warning)
         self._last_command_wall = self._run_started = 0.0
         self._stats_wall, self._stats_step = time.monotonic(), 0
@@ -296,6 +292,15 @@ class PlantNode(Node):
         self._announce()
         self._publish_state()  # in wall time too: the first command starts the wall timer
 
+    def _reset_run_figures(self) -> None:
+        """What a run counts, from nothing (at start and when a new run is armed)."""
+        self._completion: dict[str, str] = {}
+        self._state = RunState.WAITING
+        self._saturated = self._rejected = 0
+        self._last_saturated = False
+        self._command_ages = CommandAges()   # wall time: the newest command's age per tick
+        self._last_command_step = -1
+
     def _new_run(self) -> str:
         """Arm after a completed run: back to the home pose at step 0, through the barrier
         again (a new Supervisor, the current limits)."""
@@ -304,12 +309,7 @@ class PlantNode(Node):
         self.supervisor.arm()
         self._time.restart()
         self._u = self._null
-        self._completion = {}
-        self._state = RunState.WAITING
-        self._saturated = self._rejected = 0
-        self._last_saturated = False
-        self._command_ages = CommandAges()
-        self._last_command_step = -1
+        self._reset_run_figures()
         if self._wall_timer is not None:
             self.destroy_timer(self._wall_timer)
             self._wall_timer = None
